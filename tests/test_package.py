@@ -1,0 +1,51 @@
+"""The package installs as a wheel and finds its MJCF files there, not in the checkout."""
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from pixels2legs import assets
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBE = """
+import pixels2legs, pixels2legs.assets as a, pixels2legs.robot as r
+m = r.load()
+print(a.mjcf_dir())
+print(m.nu, round(float(m.body_mass.sum()), 3))
+"""
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    out = tmp_path_factory.mktemp("wheel")
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out),
+                    str(ROOT)], check=True)
+    (path,) = out.glob("pixels2legs-*.whl")
+    return path
+
+
+def test_the_wheel_carries_the_mjcf_files(wheel):
+    names = zipfile.ZipFile(wheel).namelist()
+    assert "pixels2legs/mjcf/laikago.xml" in names
+    assert "pixels2legs/mjcf/scene_flat.xml" in names
+
+
+def test_an_installed_wheel_loads_the_model_outside_the_checkout(wheel, tmp_path):
+    site = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",
+                    str(site), str(wheel)], check=True)
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    result = subprocess.run([sys.executable, "-c", PROBE], cwd=tmp_path, env=env, check=True,
+                            capture_output=True, text=True)
+    mjcf_dir, counts = result.stdout.strip().splitlines()[-2:]
+    assert Path(mjcf_dir) == site / "pixels2legs" / "mjcf"
+    assert counts.split()[0] == "12"
+
+
+def test_the_package_in_use_finds_its_mjcf_files():
+    assert (assets.mjcf_dir() / assets.ROBOT_FILE).is_file()
