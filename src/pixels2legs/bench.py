@@ -1,9 +1,12 @@
 """Benchmarks: ``python -m pixels2legs.bench PART``.
 
-Parts:
-  physics  bare ``mjx.step`` of the Laikago, vmapped over a batch and scanned over steps, with
-           open-loop PMTG trot targets (each env at its own phase): env steps per second and
-           compile time, per batch size and solver setting.
+Parts (one or more; ``worlds`` compares against ``physics`` rows of the same process):
+  physics  bare ``mjx.step`` of the Laikago on flat ground, vmapped over a batch and scanned
+           over steps, with open-loop PMTG trot targets (each env at its own phase): env steps
+           per second and compile time, per batch size and solver setting.
+  worlds   each task's ``step`` (every env in its own world, terminations and rewards, no
+           policy) with the same controls, its share of bare physics at the same batch, the
+           time of one depth image for all envs, and the depth error against MuJoCo C.
 
 Each part prints a markdown table and writes JSON (and the same table) into ``--out``.
 Timings are wall-clock around ``block_until_ready``, after a compiled warm-up run; the figure
@@ -26,7 +29,9 @@ import jax
 import jax.numpy as jnp
 from mujoco import mjx
 
-from pixels2legs import pmtg, robot, sim
+import numpy as np
+
+from pixels2legs import camera, pmtg, robot, sim, tasks
 
 TROT = pmtg.make_params(frequency=2.5, intensity=0.3, height=-0.1)
 
@@ -72,25 +77,79 @@ def time_physics(solver: Solver | None, batch: int, num_steps: int, repeats: int
         solver = Solver(int(model.opt.iterations), int(model.opt.ls_iterations))
     model.opt.iterations, model.opt.ls_iterations = solver.iterations, solver.ls_iterations
     mx = mjx.put_model(model)
-    period = int(round(1.0 / (float(TROT.frequency) * model.opt.timestep)))
-    table = sim.pmtg_targets(TROT, period, model.opt.timestep)
-    shifts = jax.random.randint(jax.random.key(0), (batch,), 0, period)
+    table, shifts = trot_table(float(model.opt.timestep), batch)
     one = sim.standing_data(model, mx)
     data = jax.tree.map(lambda x: jnp.broadcast_to(x, (batch, *x.shape)), one)
 
+    compile_s, seconds, out, _ = time_program(make_physics_program(mx, num_steps),
+                                              (data, table, shifts), repeats)
+    finite = bool(jnp.all(jnp.isfinite(out.qpos)))
+    return {"solver": str(solver), "batch": batch, "steps": num_steps, "compile_s": compile_s,
+            "run_s": seconds, "env_steps_per_s": batch * num_steps / seconds, "finite": finite}
+
+
+def time_program(function, args, repeats: int):
+    """(compile seconds, median run seconds, output, compiled program) of a jitted function."""
     start = time.perf_counter()
-    program = make_physics_program(mx, num_steps).lower(data, table, shifts).compile()
+    program = function.lower(*args).compile()
     compile_s = time.perf_counter() - start
-    jax.block_until_ready(program(data, table, shifts))
+    jax.block_until_ready(program(*args))
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        out = jax.block_until_ready(program(data, table, shifts))
+        out = jax.block_until_ready(program(*args))
         times.append(time.perf_counter() - start)
-    finite = bool(jnp.all(jnp.isfinite(out.qpos)))
-    seconds = statistics.median(times)
-    return {"solver": str(solver), "batch": batch, "steps": num_steps, "compile_s": compile_s,
-            "run_s": seconds, "env_steps_per_s": batch * num_steps / seconds, "finite": finite}
+    return compile_s, statistics.median(times), out, program
+
+
+def trot_table(timestep: float, batch: int):
+    """One trot cycle of targets and a random phase shift per env (open-loop controls)."""
+    period = int(round(1.0 / (float(TROT.frequency) * timestep)))
+    table = sim.pmtg_targets(TROT, period, timestep)
+    return table, jax.random.randint(jax.random.key(0), (batch,), 0, period)
+
+
+def make_task_program(task, num_steps: int):
+    """A jitted function (states, table, shifts) -> states stepping every env's own world."""
+
+    def run(states, table, shifts):
+        def task_step(states, t):
+            actions = table[jnp.mod(t + shifts, table.shape[0])]
+            return jax.vmap(task.step)(states, actions), None
+
+        states, _ = jax.lax.scan(task_step, states, jnp.arange(num_steps))
+        return states
+
+    return jax.jit(run)
+
+
+def time_task(name: str, batch: int, num_steps: int, repeats: int) -> dict:
+    """Env steps/s of a task without a policy, and the time of one depth image for all envs."""
+    task = tasks.make(name, max_steps=10 * num_steps)
+    states = jax.jit(jax.vmap(task.reset))(jax.random.split(jax.random.key(1), batch))
+    table, shifts = trot_table(float(task.model.opt.timestep), batch)
+    compile_s, seconds, out, _ = time_program(make_task_program(task, num_steps),
+                                              (states, table, shifts), repeats)
+    depth_compile_s, depth_s, _, depth = time_program(jax.jit(jax.vmap(task.depth)), (out,),
+                                                      repeats)
+    return {"task": name, "batch": batch, "steps": num_steps, "compile_s": compile_s,
+            "run_s": seconds, "env_steps_per_s": batch * num_steps / seconds,
+            "depth_ms": 1e3 * depth_s, "depth_compile_s": depth_compile_s,
+            "depth_max_error_m": depth_error_against_c(task, states, depth(states)),
+            "finite": bool(jnp.all(jnp.isfinite(out.data.qpos)))}
+
+
+def depth_error_against_c(task, states, images, envs: int = 4) -> float:
+    """Largest |MJX - MuJoCo C| depth (m) over every pixel of the first ``envs`` images of
+    freshly reset states (whose kinematics match their qpos)."""
+    worst = 0.0
+    for i in range(envs):
+        one = jax.tree.map(lambda x: np.asarray(x[i]), states)
+        reference = camera.reference_depth(task.model, one.world.geom_pos, one.world.geom_quat,
+                                           one.data.qpos, task.head, task.camera)
+        mjx_depth = np.asarray(images[i]) * task.camera.max_range
+        worst = max(worst, float(np.max(np.abs(mjx_depth - reference))))
+    return worst
 
 
 def physics_table(rows: list[dict]) -> str:
@@ -102,12 +161,24 @@ def physics_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def worlds_table(rows: list[dict], physics: dict) -> str:
+    lines = ["| task | batch | env steps/s | share of bare physics | depth image, all envs (ms) | "
+             "depth error vs MuJoCo C (m) | compile (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        share = r["env_steps_per_s"] / physics[r["batch"]]["env_steps_per_s"]
+        lines.append(f"| {r['task']} | {r['batch']} | {r['env_steps_per_s'] / 1e6:.2f} M | "
+                     f"{share:.0%} | {r['depth_ms']:.1f} | {r['depth_max_error_m']:.1e} | "
+                     f"{r['compile_s']:.1f} |")
+    return "\n".join(lines)
+
+
 def device_name() -> str:
     device = jax.devices()[0]
     return getattr(device, "device_kind", device.platform)
 
 
-def run_physics(args: argparse.Namespace) -> None:
+def run_physics(args: argparse.Namespace) -> list[dict]:
     rows = []
     for solver in args.solver:
         for batch in args.batch:
@@ -115,9 +186,27 @@ def run_physics(args: argparse.Namespace) -> None:
             rows.append(row)
             print(f"solver {row['solver']} batch {batch}: {row['env_steps_per_s'] / 1e6:.3f} M "
                   f"env steps/s, compile {row['compile_s']:.1f} s", flush=True)
-    table = physics_table(rows)
-    print(table)
-    write_results(args.out, "physics", rows, table)
+            write_results(args.out, "physics", rows, physics_table(rows))
+    print(physics_table(rows))
+    return rows
+
+
+def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
+    """Each task at each batch, beside bare physics of the same batch from this process."""
+    physics = {r["batch"]: r for r in physics_rows}
+    for batch in args.batch:
+        if batch not in physics:
+            physics[batch] = time_physics(None, batch, args.steps, args.repeats)
+    rows = []
+    for batch in args.batch:
+        for name in args.task:
+            row = time_task(name, batch, args.steps, args.repeats)
+            rows.append(row)
+            print(f"{name} batch {batch}: {row['env_steps_per_s'] / 1e6:.3f} M env steps/s, "
+                  f"depth {row['depth_ms']:.1f} ms, error {row['depth_max_error_m']:.1e} m",
+                  flush=True)
+            write_results(args.out, "worlds", rows, worlds_table(rows, physics))
+    print(worlds_table(rows, physics))
 
 
 def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
@@ -131,7 +220,9 @@ def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", choices=["physics"])
+    parser.add_argument("part", nargs="+", choices=["physics", "worlds"])
+    parser.add_argument("--task", nargs="+", default=list(tasks.names()),
+                        choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
     parser.add_argument("--steps", type=int, default=1000, help="physics steps per timed run")
     parser.add_argument("--repeats", type=int, default=3)
@@ -146,9 +237,10 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> None:
     args = parse_args(argv)
-    print(f"pixels2legs bench {args.part} on {device_name()}", flush=True)
-    if args.part == "physics":
-        run_physics(args)
+    print(f"pixels2legs bench {' '.join(args.part)} on {device_name()}", flush=True)
+    physics_rows = run_physics(args) if "physics" in args.part else []
+    if "worlds" in args.part:
+        run_worlds(args, physics_rows)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,153 @@
+"""The curved cliff: a raised walkway whose edges follow a curve drawn anew every episode.
+
+The robot starts at the origin facing +x on the top surface (z = 0) of a walkway ``width`` wide
+whose centre line is y = c(x); beyond both edges the ground drops ``drop`` metres. The walkway is
+a chain of overlapping boxes, one per ``segment_length`` of x, each along the chord of the curve:
+the feet collide with these boxes, the depth rays see them, and the "on the walkway" test reads
+them, so a robot that steps off really falls.
+
+Curves: c(x) = ramp(x) * sum_k a_k (sin(omega_k x + phi_k) - sin(phi_k)) with ``num_waves``
+terms, a_k uniform in ``amplitude``, 2 pi / omega_k uniform in ``wavelength``, phi_k uniform in
+[0, 2 pi); ramp(x) rises smoothly from 0 at x = ``straight_start`` to 1 at twice that, so the
+start is straight. The whole curve is scaled down where needed so that |c''| (which bounds the
+curvature) stays at most ``max_curvature`` 1/m: curvature lies in [0, max_curvature].
+
+Reward: f(x(t) - x(t-1)), f capping at v_cap = 0.002 m per step. The episode ends when the robot
+loses balance (trunk below 0.25 m or |roll|, |pitch| above 0.8 rad: ``world``), reported as
+OFF_CLIFF where a foot is below the top surface or the trunk is past the edge, and after
+``max_steps``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+
+from pixels2legs import camera, robot, tasks, world
+from pixels2legs.world import Reason, World
+
+
+@dataclasses.dataclass(frozen=True)
+class CliffConfig:
+    width: float = 1.2  # m, walkway width
+    drop: float = 2.0  # m from the top surface to the ground below
+    segment_length: float = 1.0  # m of x per box
+    x_range: tuple[float, float] = (-1.5, 15.5)  # m of x the walkway covers
+    num_waves: int = 2
+    amplitude: tuple[float, float] = (0.0, 1.5)  # m
+    wavelength: tuple[float, float] = (4.0, 12.0)  # m
+    straight_start: float = 1.0  # m: the curve bends only beyond this x
+    max_curvature: float = 0.4  # 1/m (turn radius at least 2.5 m)
+    max_steps: int = world.MAX_STEPS
+    camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=35.0)
+
+    def __post_init__(self):
+        if self.width <= 0.4:
+            raise ValueError(f"cliff width {self.width} m is too narrow for the robot (> 0.4)")
+        if self.x_range[0] > -0.5 or self.x_range[1] <= self.x_range[0] + self.segment_length:
+            raise ValueError(f"cliff x_range {self.x_range} must start behind the robot (<= -0.5)")
+
+    @property
+    def segment_half_length(self) -> float:
+        """Half length of a box: half a segment plus an overlap that closes the outside of a
+        bend of the largest curvature."""
+        return self.segment_length / 2 + 0.5 * self.width * self.max_curvature
+
+    @property
+    def num_segments(self) -> int:
+        return int(math.ceil((self.x_range[1] - self.x_range[0]) / self.segment_length))
+
+
+def build_model(config: CliffConfig) -> mujoco.MjModel:
+    spec = tasks.robot_spec()
+    tasks.add_world_materials(spec)
+    half = (config.segment_half_length, config.width / 2, 0.25)
+    for i in range(config.num_segments):
+        tasks.add_box(spec, f"cliff_segment_{i:02d}", half, (i, 0.0, -0.25), collides=True)
+    spec.worldbody.add_geom(name="cliff_floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                            size=[0, 0, 0.1], pos=[0, 0, -config.drop], material="floor",
+                            group=0, contype=0, conaffinity=0)
+    # Each foot touches at most two boxes; cull the 4 x segments foot-box pairs to the 8
+    # nearest (by bounding sphere) before the collision functions run.
+    spec.add_numeric(name="max_geom_pairs", data=[8])
+    return tasks.compile_world(spec)
+
+
+def curve(params, x):
+    """Centre line c(x) of the walkway for curve parameters (amplitude, omega, phase, scale)."""
+    amplitude, omega, phase, scale, start = params
+    waves = jnp.sum(amplitude * (jnp.sin(omega * x + phase) - jnp.sin(phase)))
+    t = jnp.clip((x - start) / start, 0.0, 1.0)
+    return scale * t * t * (3.0 - 2.0 * t) * waves
+
+
+def sample_curve(config: CliffConfig, rng):
+    k1, k2, k3 = jax.random.split(rng, 3)
+    n = config.num_waves
+    amplitude = jax.random.uniform(k1, (n,), minval=config.amplitude[0], maxval=config.amplitude[1])
+    wavelength = jax.random.uniform(k2, (n,), minval=config.wavelength[0],
+                                    maxval=config.wavelength[1])
+    phase = jax.random.uniform(k3, (n,), maxval=2 * math.pi)
+    params = (amplitude, 2 * math.pi / wavelength, phase, 1.0, config.straight_start)
+    xs = jnp.linspace(*config.x_range, 400)
+    bend = jax.vmap(jax.grad(jax.grad(lambda x: curve(params, x))))(xs)
+    scale = jnp.minimum(1.0, config.max_curvature / jnp.maximum(jnp.max(jnp.abs(bend)), 1e-9))
+    return (amplitude, 2 * math.pi / wavelength, phase, scale, config.straight_start)
+
+
+def segment_poses(config: CliffConfig, params):
+    """Centres (S, 3), yaws (S,) and half lengths (S,) of the walkway boxes along the chords."""
+    x0 = config.x_range[0] + config.segment_length * jnp.arange(config.num_segments)
+    x1 = x0 + config.segment_length
+    y0 = jax.vmap(lambda x: curve(params, x))(x0)
+    y1 = jax.vmap(lambda x: curve(params, x))(x1)
+    yaw = jnp.arctan2(y1 - y0, x1 - x0)
+    centre = jnp.stack([(x0 + x1) / 2, (y0 + y1) / 2, jnp.full_like(x0, -0.25)], axis=-1)
+    return centre, yaw
+
+
+class Cliff(tasks.Task):
+    name = "cliff"
+    task_obs_dim = 0
+
+    def __init__(self, config: CliffConfig = CliffConfig()):
+        super().__init__(config, build_model(config))
+        self.segments = np.array(world.world_geom_ids(self.model, "cliff_segment_"))
+        self.feet = np.array([self.model.geom(f"{leg}_foot").id for leg in robot.LEGS])
+
+    def sample_world(self, rng):
+        params = sample_curve(self.config, rng)
+        centre, yaw = segment_poses(self.config, params)
+        pos = jnp.asarray(self.mx.geom_pos).at[self.segments].set(centre)
+        quat = jnp.asarray(self.mx.geom_quat).at[self.segments].set(jax.vmap(world.heading_quat)(yaw))
+        qpos = jnp.asarray(robot.standing_qpos(self.model))
+        return World(geom_pos=pos, geom_quat=quat, goal=jnp.zeros(2)), qpos
+
+    def on_walkway(self, w: World, xy) -> jax.Array:
+        """Whether the point ``xy`` lies over the walkway's top surface."""
+        centre = w.geom_pos[self.segments, :2]
+        q = w.geom_quat[self.segments]
+        yaw = 2.0 * jnp.arctan2(q[:, 3], q[:, 0])
+        d = xy - centre
+        along = d[:, 0] * jnp.cos(yaw) + d[:, 1] * jnp.sin(yaw)
+        across = -d[:, 0] * jnp.sin(yaw) + d[:, 1] * jnp.cos(yaw)
+        inside = (jnp.abs(along) <= self.config.segment_half_length) & (jnp.abs(across) <= self.config.width / 2)
+        return jnp.any(inside)
+
+    def reward(self, before, after, w):
+        return world.capped(after.qpos[0] - before.qpos[0])
+
+    def termination(self, data, w):
+        foot_below = jnp.any(data.geom_xpos[self.feet, 2] < -0.05)
+        off = foot_below | ~self.on_walkway(w, world.trunk_xy(data))
+        fell = world.lost_balance(data)
+        return world.first_reason((fell & off, Reason.OFF_CLIFF), (fell, Reason.FELL))
+
+    def metrics(self, data, w, reason):
+        return world.Metrics(progress=data.qpos[0], distance_to_goal=jnp.float32(0.0),
+                             reason=reason)
