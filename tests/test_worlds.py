@@ -99,3 +99,64 @@ def test_depth_agrees_with_mujoco_c_on_random_poses(compiled):
                                            compiled.task.head, compiled.task.camera)
         np.testing.assert_allclose(images[i], reference, atol=1e-3)
     assert np.ptp(images) > 0.5  # the images see structure, not only empty space
+
+
+def test_a_robot_past_the_cliff_edge_falls_and_the_episode_ends():
+    c = _compiled("cliff")
+    pos = np.asarray(c.states.world.geom_pos)
+    segment = c.task.segments[5]
+    beside = pos[:, segment, :2] + np.array([0.0, c.task.config.width / 2 + 0.6])
+    xy = np.where(np.arange(BATCH)[:, None] % 2 == 0, beside, 0.0)  # even envs over the drop
+    states = c.teleport(c.states, placed(c, xy))
+    final, (_, done, reason) = c.stand(states)
+    reason = np.asarray(final.metrics.reason)
+    height = np.asarray(final.data.qpos[:, 2])
+    assert np.all(reason[0::2] == Reason.OFF_CLIFF) and np.all(height[0::2] < 0.25)
+    assert np.all(reason[1::2] == Reason.TIME_LIMIT)
+    ended = np.argmax(np.asarray(done), axis=1)[0::2]
+    assert np.all(ended < STEPS - 1)  # the episode ended while the scan went on ...
+    np.testing.assert_array_equal(final.step[0::2], ended + 1)  # ... and then stayed frozen
+
+
+def test_a_robot_tilted_past_the_limit_has_lost_its_balance():
+    c = _compiled("cliff")
+    states = c.teleport(c.states, placed(c, np.zeros((BATCH, 2)), roll=1.0))
+    _, (_, done, reason) = c.stand(states)
+    assert np.all(np.asarray(done)[:, 0])
+    assert np.all(np.asarray(reason)[:, 0] == Reason.FELL)
+
+
+@pytest.mark.parametrize("name", ["maze", "goal"])
+def test_touching_a_pillar_or_a_wall_ends_the_episode(name):
+    c = _compiled(name)
+    config = c.task.config
+    pillars = np.asarray(c.states.world.geom_pos)[:, c.task.pillars[0], :2]
+    touching = pillars - np.array([config.pillar_size / 2 + config.footprint[0] - 0.02, 0.0])
+    near_wall = np.tile([config.arena / 2 - config.footprint[0] + 0.02, 0.0], (BATCH, 1))
+    xy = np.where(np.arange(BATCH)[:, None] < BATCH // 2, touching, near_wall)
+    states = c.teleport(c.states, placed(c, xy))
+    _, (_, done, reason) = c.stand(states)
+    assert np.all(np.asarray(done)[:, 0])
+    assert np.all(np.asarray(reason)[:, 0] == Reason.COLLISION)
+
+
+def test_a_robot_at_the_goal_ends_with_success():
+    c = _compiled("goal")
+    goal = np.asarray(c.states.world.goal)
+    states = c.teleport(c.states, placed(c, goal - 0.3 * np.sign(goal)))
+    _, (_, done, reason) = c.stand(states)
+    assert np.all(np.asarray(done)[:, 0])
+    assert np.all(np.asarray(reason)[:, 0] == Reason.GOAL)
+
+
+def test_maze_layouts_keep_the_documented_spacing_and_clearances():
+    c = _compiled("maze")
+    config = c.task.config
+    centres = np.asarray(c.states.world.geom_pos)[:, c.task.pillars, :2]
+    for layout in centres:
+        gaps = np.linalg.norm(layout[:, None] - layout[None], axis=-1)
+        assert np.min(gaps + 1e9 * np.eye(len(layout))) >= config.min_spacing - 1e-5
+        keep_out = np.concatenate([np.zeros((1, 2)), config.corners])
+        reach = config.clearance + config.pillar_size / math.sqrt(2)
+        assert np.min(np.linalg.norm(layout[:, None] - keep_out[None], axis=-1)) >= reach - 1e-5
+        assert np.max(np.abs(layout)) <= config.arena / 2 - config.pillar_size / 2

@@ -2,15 +2,15 @@
 
 The robot starts at the origin facing +x on the top surface (z = 0) of a walkway ``width`` wide
 whose centre line is y = c(x); beyond both edges the ground drops ``drop`` metres. The walkway is
-a chain of overlapping boxes, one per ``segment_length`` of x, each along the chord of the curve:
+a chain of overlapping boxes along chords of ``segment_length`` of arc length of the curve:
 the feet collide with these boxes, the depth rays see them, and the "on the walkway" test reads
 them, so a robot that steps off really falls.
 
-Curves: c(x) = ramp(x) * sum_k a_k (sin(omega_k x + phi_k) - sin(phi_k)) with ``num_waves``
-terms, a_k uniform in ``amplitude``, 2 pi / omega_k uniform in ``wavelength``, phi_k uniform in
-[0, 2 pi); ramp(x) rises smoothly from 0 at x = ``straight_start`` to 1 at twice that, so the
-start is straight. The whole curve is scaled down where needed so that |c''| (which bounds the
-curvature) stays at most ``max_curvature`` 1/m: curvature lies in [0, max_curvature].
+Curves: c(x) = s * sum_k a_k (1 - cos(omega_k (x - x0))) for x > x0 = ``straight_start`` and
+0 before, so the walkway starts straight and level with the robot; ``num_waves`` terms, |a_k|
+uniform in ``amplitude`` with a random sign, 2 pi / omega_k uniform in ``wavelength``. The scale
+s <= 1 shrinks a draw whose |c''| (which bounds the curvature) would pass ``max_curvature``:
+curvature lies in [0, max_curvature] 1/m.
 
 Reward: f(x(t) - x(t-1)), f capping at v_cap = 0.002 m per step. The episode ends when the robot
 loses balance (trunk below 0.25 m or |roll|, |pitch| above 0.8 rad: ``world``), reported as
@@ -36,13 +36,13 @@ from pixels2legs.world import Reason, World
 class CliffConfig:
     width: float = 1.2  # m, walkway width
     drop: float = 2.0  # m from the top surface to the ground below
-    segment_length: float = 1.0  # m of x per box
+    segment_length: float = 1.0  # m of arc length per box
     x_range: tuple[float, float] = (-1.5, 15.5)  # m of x the walkway covers
     num_waves: int = 2
-    amplitude: tuple[float, float] = (0.0, 1.5)  # m
-    wavelength: tuple[float, float] = (4.0, 12.0)  # m
+    amplitude: tuple[float, float] = (0.25, 1.0)  # m
+    wavelength: tuple[float, float] = (8.0, 20.0)  # m
     straight_start: float = 1.0  # m: the curve bends only beyond this x
-    max_curvature: float = 0.4  # 1/m (turn radius at least 2.5 m)
+    max_curvature: float = 0.5  # 1/m (turn radius at least 2 m)
     max_steps: int = world.MAX_STEPS
     camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=35.0)
 
@@ -59,8 +59,15 @@ class CliffConfig:
         return self.segment_length / 2 + 0.5 * self.width * self.max_curvature
 
     @property
+    def max_slope(self) -> float:
+        """An upper bound of |c'(x)| over the curve family."""
+        return self.num_waves * self.amplitude[1] * 2 * math.pi / self.wavelength[0]
+
+    @property
     def num_segments(self) -> int:
-        return int(math.ceil((self.x_range[1] - self.x_range[0]) / self.segment_length))
+        """Boxes enough to cover x_range along the longest possible curve."""
+        span = self.x_range[1] - self.x_range[0]
+        return int(math.ceil(span * math.sqrt(1 + self.max_slope ** 2) / self.segment_length))
 
 
 def build_model(config: CliffConfig) -> mujoco.MjModel:
@@ -79,35 +86,40 @@ def build_model(config: CliffConfig) -> mujoco.MjModel:
 
 
 def curve(params, x):
-    """Centre line c(x) of the walkway for curve parameters (amplitude, omega, phase, scale)."""
-    amplitude, omega, phase, scale, start = params
-    waves = jnp.sum(amplitude * (jnp.sin(omega * x + phase) - jnp.sin(phase)))
-    t = jnp.clip((x - start) / start, 0.0, 1.0)
-    return scale * t * t * (3.0 - 2.0 * t) * waves
+    """Centre line c(x) of the walkway for curve parameters (amplitude, omega, scale, start)."""
+    amplitude, omega, scale, start = params
+    bent = jnp.maximum(x - start, 0.0)
+    return scale * jnp.sum(amplitude * (1.0 - jnp.cos(omega * bent)))
 
 
 def sample_curve(config: CliffConfig, rng):
-    k1, k2, k3 = jax.random.split(rng, 3)
+    k_amplitude, k_sign, k_wavelength = jax.random.split(rng, 3)
     n = config.num_waves
-    amplitude = jax.random.uniform(k1, (n,), minval=config.amplitude[0], maxval=config.amplitude[1])
-    wavelength = jax.random.uniform(k2, (n,), minval=config.wavelength[0],
+    amplitude = jax.random.uniform(k_amplitude, (n,), minval=config.amplitude[0],
+                                   maxval=config.amplitude[1])
+    amplitude = amplitude * jax.random.rademacher(k_sign, (n,), dtype=jnp.float32)
+    wavelength = jax.random.uniform(k_wavelength, (n,), minval=config.wavelength[0],
                                     maxval=config.wavelength[1])
-    phase = jax.random.uniform(k3, (n,), maxval=2 * math.pi)
-    params = (amplitude, 2 * math.pi / wavelength, phase, 1.0, config.straight_start)
-    xs = jnp.linspace(*config.x_range, 400)
-    bend = jax.vmap(jax.grad(jax.grad(lambda x: curve(params, x))))(xs)
+    omega = 2 * math.pi / wavelength
+    unscaled = (amplitude, omega, 1.0, config.straight_start)
+    xs = jnp.linspace(config.straight_start, config.x_range[1], 400)
+    bend = jax.vmap(jax.grad(jax.grad(lambda x: curve(unscaled, x))))(xs)
     scale = jnp.minimum(1.0, config.max_curvature / jnp.maximum(jnp.max(jnp.abs(bend)), 1e-9))
-    return (amplitude, 2 * math.pi / wavelength, phase, scale, config.straight_start)
+    return (amplitude, omega, scale, config.straight_start)
 
 
 def segment_poses(config: CliffConfig, params):
-    """Centres (S, 3), yaws (S,) and half lengths (S,) of the walkway boxes along the chords."""
-    x0 = config.x_range[0] + config.segment_length * jnp.arange(config.num_segments)
-    x1 = x0 + config.segment_length
-    y0 = jax.vmap(lambda x: curve(params, x))(x0)
-    y1 = jax.vmap(lambda x: curve(params, x))(x1)
-    yaw = jnp.arctan2(y1 - y0, x1 - x0)
-    centre = jnp.stack([(x0 + x1) / 2, (y0 + y1) / 2, jnp.full_like(x0, -0.25)], axis=-1)
+    """Centres (S, 3) and yaws (S,) of the walkway boxes: chords of equal arc length along the
+    curve from the start of x_range (the last ones pile up at its end)."""
+    xs = jnp.linspace(*config.x_range, 4000)
+    ys = jax.vmap(lambda x: curve(params, x))(xs)
+    arc = jnp.concatenate([jnp.zeros(1), jnp.cumsum(jnp.hypot(jnp.diff(xs), jnp.diff(ys)))])
+    marks = config.segment_length * jnp.arange(config.num_segments + 1)
+    x = jnp.interp(marks, arc, xs)
+    y = jnp.interp(marks, arc, ys)
+    yaw = jnp.arctan2(y[1:] - y[:-1], x[1:] - x[:-1])
+    centre = jnp.stack([(x[1:] + x[:-1]) / 2, (y[1:] + y[:-1]) / 2,
+                        jnp.full(config.num_segments, -0.25)], axis=-1)
     return centre, yaw
 
 
@@ -136,7 +148,8 @@ class Cliff(tasks.Task):
         d = xy - centre
         along = d[:, 0] * jnp.cos(yaw) + d[:, 1] * jnp.sin(yaw)
         across = -d[:, 0] * jnp.sin(yaw) + d[:, 1] * jnp.cos(yaw)
-        inside = (jnp.abs(along) <= self.config.segment_half_length) & (jnp.abs(across) <= self.config.width / 2)
+        inside = ((jnp.abs(along) <= self.config.segment_half_length)
+                  & (jnp.abs(across) <= self.config.width / 2))
         return jnp.any(inside)
 
     def reward(self, before, after, w):
