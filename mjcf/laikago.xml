@@ -18,7 +18,7 @@
 -->
 <mujoco model="laikago">
   <compiler angle="degree" autolimits="true"/>
-  <option timestep="0.002" iterations="1" ls_iterations="4" integrator="Euler">
+  <option timestep="0.002" iterations="1" ls_iterations="5" integrator="Euler">
     <flag eulerdamp="disable"/>
   </option>
 

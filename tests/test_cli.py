@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from pixels2legs import bench, demo
+from pixels2legs import bench, camera, demo, maze, show, tasks
 
 
 def test_demo_prints_the_trot_and_writes_a_png(tmp_path, trot_rollout, capsys):
@@ -31,7 +31,7 @@ def test_physics_benchmark_writes_json_and_markdown(tmp_path):
     result = json.loads((tmp_path / "physics.json").read_text())
     (row,) = result["rows"]
     assert row["batch"] == 2 and row["steps"] == 4 and row["finite"]
-    assert row["env_steps_per_s"] > 0 and row["solver"] == "1/4"
+    assert row["env_steps_per_s"] > 0 and row["solver"] == "1/5"
     assert "env steps/s" in (tmp_path / "physics.md").read_text()
 
 
@@ -39,3 +39,39 @@ def test_benchmark_refuses_a_malformed_solver(capsys):
     with pytest.raises(SystemExit):
         bench.main(["physics", "--solver", "four"])
     assert "is not ITERATIONS/LS_ITERATIONS" in capsys.readouterr().err
+
+
+def test_worlds_benchmark_compares_a_task_with_bare_physics(tmp_path):
+    bench.main(["worlds", "--task", "maze", "--worlds-batch", "2", "--steps", "3",
+                "--repeats", "1", "--out", str(tmp_path)])
+    (row,) = json.loads((tmp_path / "worlds.json").read_text())["rows"]
+    assert row["task"] == "maze" and row["batch"] == 2 and row["finite"]
+    assert row["depth_ms"] > 0 and row["depth_max_error_m"] < 1e-3
+    assert "share of bare physics" in (tmp_path / "worlds.md").read_text()
+
+
+@pytest.mark.parametrize("argv, problem", [
+    (["--task", "stairs"], "invalid choice: 'stairs'"),
+])
+def test_show_refuses_an_unknown_task_and_lists_the_valid_ones(argv, problem, capsys):
+    with pytest.raises(SystemExit):
+        show.main(argv)
+    err = capsys.readouterr().err
+    assert problem in err and "cliff" in err and "goal" in err
+
+
+def test_tasks_make_names_the_valid_tasks():
+    with pytest.raises(ValueError, match="unknown task 'stairs'; choose one of cliff, maze, goal"):
+        tasks.make("stairs")
+
+
+@pytest.mark.parametrize("resolution", [3, 129])
+def test_camera_refuses_a_resolution_outside_4_to_128(resolution):
+    with pytest.raises(ValueError, match=f"camera resolution {resolution} is outside") as info:
+        camera.CameraConfig(resolution=resolution)
+    assert "\n" not in str(info.value)
+
+
+def test_a_maze_too_full_for_its_spacing_is_refused():
+    with pytest.raises(ValueError, match="do not fit"):
+        maze.MazeConfig(num_pillars=200)

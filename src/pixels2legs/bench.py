@@ -193,12 +193,12 @@ def run_physics(args: argparse.Namespace) -> list[dict]:
 
 def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     """Each task at each batch, beside bare physics of the same batch from this process."""
-    physics = {r["batch"]: r for r in physics_rows}
-    for batch in args.batch:
+    physics = {r["batch"]: r for r in physics_rows if r["solver"] == physics_rows[0]["solver"]}
+    for batch in args.worlds_batch:
         if batch not in physics:
             physics[batch] = time_physics(None, batch, args.steps, args.repeats)
     rows = []
-    for batch in args.batch:
+    for batch in args.worlds_batch:
         for name in args.task:
             row = time_task(name, batch, args.steps, args.repeats)
             rows.append(row)
@@ -224,14 +224,16 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
+    parser.add_argument("--worlds-batch", type=int, nargs="+", default=[16384, 4096],
+                        help="batch sizes of the worlds part")
     parser.add_argument("--steps", type=int, default=1000, help="physics steps per timed run")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solver", type=Solver.parse, nargs="+", default=[None],
                         help="ITERATIONS/LS_ITERATIONS, one or more (default: the MJCF's own)")
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     args = parser.parse_args(argv)
-    if min(args.batch) < 1 or args.steps < 1 or args.repeats < 1:
-        parser.error("--batch, --steps and --repeats must be positive")
+    if min(args.batch + args.worlds_batch) < 1 or args.steps < 1 or args.repeats < 1:
+        parser.error("--batch, --worlds-batch, --steps and --repeats must be positive")
     return args
 
 
