@@ -14,7 +14,19 @@
   Only the four foot spheres collide (with the ground); every other geom is visual.
   Pillars, walls and cliffs are detected from geometry, not by simulated contacts.
 
-  Solver: MEASUREMENT-PENDING
+  Solver: Newton with 1 iteration and 5 line-search iterations; Euler with implicit joint
+  damping off (the damping is small enough to integrate explicitly, as in MuJoCo Playground's
+  MJX quadrupeds). Joint armature 0.01 stands for the motors' reflected rotor inertia.
+  Chosen by measurement, the 1500-step open-loop trot of tests/test_physics.py on a CPU:
+    iterations/ls  MJX forward (m)  MuJoCo C forward (m)  MJX-C trunk gap at 200 steps
+    1/2            1.232            0.384                 163 mm
+    1/4            1.232            1.265                 1.8 mm
+    1/5            1.232            1.232                 < 0.01 mm
+    2/6            1.248            1.248                 < 0.01 mm
+    4/8            1.221            1.221                 < 0.01 mm
+  MJX gives the same trajectory with 2, 4 or 5 line-search iterations; C needs 5 to match it.
+  More solver iterations change nothing that matters and cost time per step, so 1/5.
+  GPU speed of this setting: docs/benchmarks.md (python -m pixels2legs.bench physics).
 -->
 <mujoco model="laikago">
   <compiler angle="degree" autolimits="true"/>

@@ -162,13 +162,14 @@ def physics_table(rows: list[dict]) -> str:
 
 
 def worlds_table(rows: list[dict], physics: dict) -> str:
-    lines = ["| task | batch | env steps/s | share of bare physics | depth image, all envs (ms) | "
-             "depth error vs MuJoCo C (m) | compile (s) |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines = ["| task | batch | env steps/s | bare physics | share of bare physics | "
+             "depth image, all envs (ms) | depth error vs MuJoCo C (m) | compile (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
-        share = r["env_steps_per_s"] / physics[r["batch"]]["env_steps_per_s"]
+        bare = physics[r["batch"]]["env_steps_per_s"]
         lines.append(f"| {r['task']} | {r['batch']} | {r['env_steps_per_s'] / 1e6:.2f} M | "
-                     f"{share:.0%} | {r['depth_ms']:.1f} | {r['depth_max_error_m']:.1e} | "
+                     f"{bare / 1e6:.2f} M | {r['env_steps_per_s'] / bare:.0%} | "
+                     f"{r['depth_ms']:.1f} | {r['depth_max_error_m']:.1e} | "
                      f"{r['compile_s']:.1f} |")
     return "\n".join(lines)
 
