@@ -75,3 +75,8 @@ def test_camera_refuses_a_resolution_outside_4_to_128(resolution):
 def test_a_maze_too_full_for_its_spacing_is_refused():
     with pytest.raises(ValueError, match="do not fit"):
         maze.MazeConfig(num_pillars=200)
+
+
+def test_tasks_make_refuses_an_unknown_setting():
+    with pytest.raises(ValueError, match="task 'maze' has no setting pillars; its settings are"):
+        tasks.make("maze", pillars=3)

@@ -7,6 +7,8 @@ drawn, its reward, its terminations and the HL's task input.
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax
 import jax.numpy as jnp
 import mujoco
@@ -123,6 +125,11 @@ def make(name: str, **overrides) -> Task:
     if name not in registry:
         raise ValueError(f"unknown task {name!r}; choose one of {', '.join(registry)}")
     task_class, config_class = registry[name]
+    fields = {f.name for f in dataclasses.fields(config_class)}
+    unknown = sorted(set(overrides) - fields)
+    if unknown:
+        raise ValueError(f"task {name!r} has no setting {', '.join(unknown)}; "
+                         f"its settings are {', '.join(sorted(fields))}")
     return task_class(config_class(**overrides))
 
 
