@@ -152,11 +152,15 @@ def depth_error_against_c(task, states, images, envs: int = 4) -> float:
     return worst
 
 
+def rate(steps_per_s: float) -> str:
+    return f"{steps_per_s / 1e6:.2f} M" if steps_per_s >= 1e6 else f"{steps_per_s / 1e3:.1f} k"
+
+
 def physics_table(rows: list[dict]) -> str:
     lines = ["| solver (iterations/ls) | batch | env steps/s | compile (s) | run (s) | finite |",
              "| --- | --- | --- | --- | --- | --- |"]
     for r in rows:
-        lines.append(f"| {r['solver']} | {r['batch']} | {r['env_steps_per_s'] / 1e6:.2f} M | "
+        lines.append(f"| {r['solver']} | {r['batch']} | {rate(r['env_steps_per_s'])} | "
                      f"{r['compile_s']:.1f} | {r['run_s']:.3f} | {r['finite']} |")
     return "\n".join(lines)
 
@@ -167,8 +171,8 @@ def worlds_table(rows: list[dict], physics: dict) -> str:
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in rows:
         bare = physics[r["batch"]]["env_steps_per_s"]
-        lines.append(f"| {r['task']} | {r['batch']} | {r['env_steps_per_s'] / 1e6:.2f} M | "
-                     f"{bare / 1e6:.2f} M | {r['env_steps_per_s'] / bare:.0%} | "
+        lines.append(f"| {r['task']} | {r['batch']} | {rate(r['env_steps_per_s'])} | "
+                     f"{rate(bare)} | {r['env_steps_per_s'] / bare:.0%} | "
                      f"{r['depth_ms']:.1f} | {r['depth_max_error_m']:.1e} | "
                      f"{r['compile_s']:.1f} |")
     return "\n".join(lines)
@@ -185,7 +189,7 @@ def run_physics(args: argparse.Namespace) -> list[dict]:
         for batch in args.batch:
             row = time_physics(solver, batch, args.steps, args.repeats)
             rows.append(row)
-            print(f"solver {row['solver']} batch {batch}: {row['env_steps_per_s'] / 1e6:.3f} M "
+            print(f"solver {row['solver']} batch {batch}: {rate(row['env_steps_per_s'])} "
                   f"env steps/s, compile {row['compile_s']:.1f} s", flush=True)
             write_results(args.out, "physics", rows, physics_table(rows))
     print(physics_table(rows))
@@ -203,7 +207,7 @@ def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
         for name in args.task:
             row = time_task(name, batch, args.steps, args.repeats)
             rows.append(row)
-            print(f"{name} batch {batch}: {row['env_steps_per_s'] / 1e6:.3f} M env steps/s, "
+            print(f"{name} batch {batch}: {rate(row['env_steps_per_s'])} env steps/s, "
                   f"depth {row['depth_ms']:.1f} ms, error {row['depth_max_error_m']:.1e} m",
                   flush=True)
             write_results(args.out, "worlds", rows, worlds_table(rows, physics))
