@@ -1,5 +1,5 @@
 <!--
-  Unitree Laikago for MuJoCo and MJX, written from published facts (pixels2legs DESIGN §2):
+  Unitree Laikago for MuJoCo and MJX, written from published facts:
   link masses and inertias of the URDF shipped with PyBullet, joint limits and torque limits of
   Unitree's description, the PD gains used with PyBullet (kp 220; kd 0.3 abduction, 2 hip/knee,
   here as joint damping). Total mass 25.39 kg.

@@ -9,7 +9,7 @@ from pixels2legs import assets, robot
 
 def test_total_mass_within_two_percent_of_the_chosen_figure(model):
     assert abs(model.body_mass.sum() - robot.TOTAL_MASS) < 0.02 * robot.TOTAL_MASS
-    assert 25.4 * 0.98 < robot.TOTAL_MASS < 25.6 * 1.02  # DESIGN §2: about 25.4 to 25.6 kg
+    assert 25.4 * 0.98 < robot.TOTAL_MASS < 25.6 * 1.02  # published: 25.4 to 25.6 kg
 
 
 def test_twelve_actuators_in_the_documented_order(model):
