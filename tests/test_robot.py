@@ -89,3 +89,14 @@ def test_a_model_without_the_laikago_is_refused(tmp_path):
                      "</worldbody></mujoco>")
     with pytest.raises(ValueError, match="12"):
         robot.load(other)
+
+
+def test_trunk_heading_and_position_getters(model):
+    data = mujoco.MjData(model)
+    data.qpos[:] = robot.standing_qpos(model)
+    data.qpos[0:2] = [1.5, -2.0]
+    quat = np.zeros(4)
+    mujoco.mju_euler2Quat(quat, [0.1, -0.05, 2.5], "XYZ")
+    data.qpos[3:7] = quat
+    assert float(robot.trunk_yaw(data)) == pytest.approx(2.5, abs=0.02)
+    np.testing.assert_allclose(robot.trunk_xy(data), [1.5, -2.0])

@@ -93,7 +93,7 @@ def test_depth_agrees_with_mujoco_c_on_random_poses(compiled):
     images = np.asarray(compiled.depth(states)) * compiled.task.camera.max_range
     assert images.shape == (BATCH, 16, 16)
     for i in range(BATCH):
-        one = jax.tree.map(lambda x: np.asarray(x[i]), states)
+        one = jax.tree.map(lambda x, i=i: np.asarray(x[i]), states)
         reference = camera.reference_depth(compiled.task.model, one.world.geom_pos,
                                            one.world.geom_quat, one.data.qpos,
                                            compiled.task.head, compiled.task.camera)

@@ -144,7 +144,7 @@ def depth_error_against_c(task, states, images, envs: int = 4) -> float:
     freshly reset states (whose kinematics match their qpos)."""
     worst = 0.0
     for i in range(envs):
-        one = jax.tree.map(lambda x: np.asarray(x[i]), states)
+        one = jax.tree.map(lambda x, i=i: np.asarray(x[i]), states)
         reference = camera.reference_depth(task.model, one.world.geom_pos, one.world.geom_quat,
                                            one.data.qpos, task.head, task.camera)
         mjx_depth = np.asarray(images[i]) * task.camera.max_range

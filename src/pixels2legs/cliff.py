@@ -136,7 +136,8 @@ class Cliff(tasks.Task):
         params = sample_curve(self.config, rng)
         centre, yaw = segment_poses(self.config, params)
         pos = jnp.asarray(self.mx.geom_pos).at[self.segments].set(centre)
-        quat = jnp.asarray(self.mx.geom_quat).at[self.segments].set(jax.vmap(world.heading_quat)(yaw))
+        headings = jax.vmap(world.heading_quat)(yaw)
+        quat = jnp.asarray(self.mx.geom_quat).at[self.segments].set(headings)
         qpos = jnp.asarray(robot.standing_qpos(self.model))
         return World(geom_pos=pos, geom_quat=quat, goal=jnp.zeros(2)), qpos
 
@@ -157,7 +158,7 @@ class Cliff(tasks.Task):
 
     def termination(self, data, w):
         foot_below = jnp.any(data.geom_xpos[self.feet, 2] < -0.05)
-        off = foot_below | ~self.on_walkway(w, world.trunk_xy(data))
+        off = foot_below | ~self.on_walkway(w, robot.trunk_xy(data))
         fell = world.lost_balance(data)
         return world.first_reason((fell & off, Reason.OFF_CLIFF), (fell, Reason.FELL))
 

@@ -71,8 +71,9 @@ def build_model(config: MazeConfig) -> mujoco.MjModel:
     spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.1],
                             material="floor", group=0, friction=[0.8, 0.02, 0.01])
     half, t, h = config.arena / 2, config.wall_thickness / 2, config.wall_height / 2
-    for i, (x, y, sx, sy) in enumerate([(half + t, 0, t, half + 2 * t), (-half - t, 0, t, half + 2 * t),
-                                        (0, half + t, half, t), (0, -half - t, half, t)]):
+    walls = [(half + t, 0, t, half + 2 * t), (-half - t, 0, t, half + 2 * t),
+             (0, half + t, half, t), (0, -half - t, half, t)]
+    for i, (x, y, sx, sy) in enumerate(walls):
         tasks.add_box(spec, f"maze_wall_{i}", (sx, sy, h), (x, y, h), collides=False)
     side = config.pillar_size / 2
     for i in range(config.num_pillars):
@@ -148,12 +149,12 @@ class Maze(tasks.Task):
         return jnp.zeros(2)
 
     def task_observation(self, data, w):
-        yaw = world.trunk_yaw(data)
-        relative = world.trunk_xy(data) - self.origin(w)
+        yaw = robot.trunk_yaw(data)
+        relative = robot.trunk_xy(data) - self.origin(w)
         return jnp.concatenate([relative, jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])])
 
     def collided(self, data, w) -> jax.Array:
-        xy, yaw = world.trunk_xy(data), world.trunk_yaw(data)
+        xy, yaw = robot.trunk_xy(data), robot.trunk_yaw(data)
         half = jnp.asarray(self.config.footprint)
         hits = jax.vmap(footprint_hits_box, (None, None, None, 0, None))(
             xy, yaw, half, w.geom_pos[self.pillars, :2], self.config.pillar_size / 2)
@@ -163,8 +164,8 @@ class Maze(tasks.Task):
         return jnp.any(hits) | walls
 
     def traversal_reward(self, before, after):
-        r0 = jnp.linalg.norm(world.trunk_xy(before))
-        r1 = jnp.linalg.norm(world.trunk_xy(after))
+        r0 = jnp.linalg.norm(robot.trunk_xy(before))
+        r1 = jnp.linalg.norm(robot.trunk_xy(after))
         return world.capped(r1 - r0)
 
     def reward(self, before, after, w):
@@ -175,7 +176,7 @@ class Maze(tasks.Task):
                                   (world.lost_balance(data), Reason.FELL))
 
     def metrics(self, data, w, reason):
-        xy = world.trunk_xy(data)
+        xy = robot.trunk_xy(data)
         return world.Metrics(progress=jnp.linalg.norm(xy),
                              distance_to_goal=jnp.linalg.norm(xy - w.goal), reason=reason)
 
@@ -187,13 +188,13 @@ class Goal(Maze):
         return w.goal
 
     def reward(self, before, after, w):
-        d0 = jnp.linalg.norm(world.trunk_xy(before) - w.goal)
-        d1 = jnp.linalg.norm(world.trunk_xy(after) - w.goal)
-        weight = jnp.clip(jnp.linalg.norm(world.trunk_xy(after)) / jnp.linalg.norm(w.goal), 0, 1)
+        d0 = jnp.linalg.norm(robot.trunk_xy(before) - w.goal)
+        d1 = jnp.linalg.norm(robot.trunk_xy(after) - w.goal)
+        weight = jnp.clip(jnp.linalg.norm(robot.trunk_xy(after)) / jnp.linalg.norm(w.goal), 0, 1)
         return weight * world.capped(d0 - d1) + (1 - weight) * self.traversal_reward(before, after)
 
     def termination(self, data, w):
-        reached = jnp.linalg.norm(world.trunk_xy(data) - w.goal) < self.config.goal_radius
+        reached = jnp.linalg.norm(robot.trunk_xy(data) - w.goal) < self.config.goal_radius
         return world.first_reason((reached, Reason.GOAL),
                                   (self.collided(data, w), Reason.COLLISION),
                                   (world.lost_balance(data), Reason.FELL))

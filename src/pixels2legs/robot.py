@@ -96,6 +96,16 @@ def trunk_position(data):
     return data.qpos[..., 0:3]
 
 
+def trunk_xy(data):
+    return data.qpos[..., 0:2]
+
+
+def trunk_yaw(data):
+    """Heading (rad) of the trunk about world z, from the free joint's quaternion."""
+    w, x, y, z = jnp.moveaxis(data.qpos[..., 3:7], -1, 0)
+    return jnp.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def roll_pitch(data):
     """Roll and pitch (rad) of the trunk from the IMU's orientation sensor."""
     w, x, y, z = jnp.moveaxis(data.sensordata[..., SENSOR_ORIENTATION], -1, 0)

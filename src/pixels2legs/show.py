@@ -16,7 +16,7 @@ import matplotlib
 import mujoco
 import numpy as np
 
-from pixels2legs import camera, tasks, world
+from pixels2legs import camera, robot, tasks, world
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -45,8 +45,8 @@ def draw_world(axis, task: tasks.Task, state) -> None:
 
 
 def draw_robot(axis, task: tasks.Task, state) -> None:
-    xy = np.asarray(world.trunk_xy(state.data))
-    yaw = float(world.trunk_yaw(state.data))
+    xy = np.asarray(robot.trunk_xy(state.data))
+    yaw = float(robot.trunk_yaw(state.data))
     half = getattr(task.config, "footprint", (0.34, 0.2))
     axis.add_patch(Polygon(rectangle(xy, yaw, *half), closed=True, facecolor="tab:blue"))
     half_fov = math.radians(task.camera.fov_deg) / 2

@@ -103,7 +103,8 @@ def add_box(spec: mujoco.MjSpec, name: str, half_size, pos, collides: bool) -> N
 def add_world_materials(spec: mujoco.MjSpec) -> None:
     spec.add_material(name="world", rgba=[0.62, 0.58, 0.52, 1.0])
     spec.add_material(name="floor", rgba=[0.35, 0.4, 0.45, 1.0])
-    spec.worldbody.add_light(pos=[0, 0, 6], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    spec.worldbody.add_light(pos=[0, 0, 6], dir=[0, 0, -1],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
 
 
 def compile_world(spec: mujoco.MjSpec) -> mujoco.MjModel:

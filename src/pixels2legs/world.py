@@ -68,15 +68,6 @@ def capped(delta):
     return jnp.clip(delta, -V_CAP, V_CAP)
 
 
-def trunk_xy(data):
-    return data.qpos[..., 0:2]
-
-
-def trunk_yaw(data):
-    w, x, y, z = jnp.moveaxis(data.qpos[..., 3:7], -1, 0)
-    return jnp.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def lost_balance(data, ground_height=0.0):
     tilt = jnp.max(jnp.abs(robot.roll_pitch(data)), axis=-1)
     return (data.qpos[..., 2] - ground_height < MIN_TRUNK_HEIGHT) | (tilt > MAX_TILT)
