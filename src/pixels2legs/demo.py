@@ -88,7 +88,7 @@ def plot(targets: np.ndarray, trajectory: sim.Trajectory, dt: float, path: Path)
         axis.set(ylabel=f"{joint} (rad)")
         axis.legend(loc="upper right", ncol=4, fontsize="small")
     axis.set(xlabel="time (s); solid: measured, dashed: commanded")
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
 
 
