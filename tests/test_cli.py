@@ -80,3 +80,10 @@ def test_a_maze_too_full_for_its_spacing_is_refused():
 def test_tasks_make_refuses_an_unknown_setting():
     with pytest.raises(ValueError, match="task 'maze' has no setting pillars; its settings are"):
         tasks.make("maze", pillars=3)
+
+
+def test_show_draws_a_world_beside_its_depth_images(tmp_path, capsys):
+    path = show.main(["--task", "goal", "--seed", "3", "--out", str(tmp_path)])
+    assert path.name == "world_goal_seed3.png"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+    assert "wrote" in capsys.readouterr().out
