@@ -116,15 +116,20 @@ def place_pillars(config: MazeConfig, rng) -> jax.Array:
     return jax.lax.while_loop(lambda d: d.count < n, throw, start).centres
 
 
+def footprint_radius(yaw, half_extents, axes):
+    """Half width of the robot's rectangle projected on each of ``axes`` (K, 2)."""
+    c, s = jnp.cos(yaw), jnp.sin(yaw)
+    return (half_extents[0] * jnp.abs(axes @ jnp.array([c, s]))
+            + half_extents[1] * jnp.abs(axes @ jnp.array([-s, c])))
+
+
 def footprint_hits_box(centre, yaw, half_extents, box_centre, box_half):
     """Separating-axis test: the robot's rectangle against an axis-aligned square."""
     c, s = jnp.cos(yaw), jnp.sin(yaw)
     axes = jnp.array([[1.0, 0.0], [0.0, 1.0], [c, s], [-s, c]])
-    d = box_centre - centre
-    robot_radius = half_extents[0] * jnp.abs(axes @ jnp.array([c, s])) + \
-        half_extents[1] * jnp.abs(axes @ jnp.array([-s, c]))
     box_radius = box_half * (jnp.abs(axes[:, 0]) + jnp.abs(axes[:, 1]))
-    return jnp.all(jnp.abs(axes @ d) <= robot_radius + box_radius)
+    gap = jnp.abs(axes @ (box_centre - centre))
+    return jnp.all(gap <= footprint_radius(yaw, half_extents, axes) + box_radius)
 
 
 class Maze(tasks.Task):
@@ -158,8 +163,7 @@ class Maze(tasks.Task):
         half = jnp.asarray(self.config.footprint)
         hits = jax.vmap(footprint_hits_box, (None, None, None, 0, None))(
             xy, yaw, half, w.geom_pos[self.pillars, :2], self.config.pillar_size / 2)
-        c, s = jnp.cos(yaw), jnp.sin(yaw)
-        reach = half[0] * jnp.abs(jnp.array([c, s])) + half[1] * jnp.abs(jnp.array([s, c]))
+        reach = footprint_radius(yaw, half, jnp.eye(2))
         walls = jnp.any(jnp.abs(xy) + reach >= self.config.arena / 2)
         return jnp.any(hits) | walls
 
