@@ -10,7 +10,7 @@ from pixels2legs import pmtg, robot, sim
 
 ROLLOUT_STEPS = 1500
 # The documented open-loop trot (also the demo's default and the benchmark's controls).
-TROT = pmtg.make_params(frequency=2.5, intensity=0.3, height=-0.1)
+TROT = pmtg.make_params(**pmtg.NOMINAL)
 STAND = pmtg.make_params(frequency=0.0, intensity=0.0, height=0.0)
 
 

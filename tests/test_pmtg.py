@@ -85,12 +85,17 @@ def test_step_is_jittable_and_vmappable_over_envs():
     np.testing.assert_allclose(targets[2], one, atol=1e-6)
 
 
-def test_params_from_action_maps_the_unit_box_onto_the_ranges():
+def test_params_from_action_maps_the_unit_box_onto_the_ranges_around_the_trot():
     low = pmtg.params_from_action(-jnp.ones(3))
+    middle = pmtg.params_from_action(jnp.zeros(3))
     high = pmtg.params_from_action(jnp.full(3, 5.0))  # clipped to 1
+    half = pmtg.params_from_action(jnp.full(3, 0.5))
     for name in pmtg.PARAM_NAMES:
-        assert float(getattr(low, name)) == pytest.approx(pmtg.RANGES[name][0])
-        assert float(getattr(high, name)) == pytest.approx(pmtg.RANGES[name][1])
+        (lo, hi), nominal = pmtg.RANGES[name], pmtg.NOMINAL[name]
+        assert float(getattr(low, name)) == pytest.approx(lo)
+        assert float(getattr(middle, name)) == pytest.approx(nominal)
+        assert float(getattr(high, name)) == pytest.approx(hi)
+        assert float(getattr(half, name)) == pytest.approx((nominal + hi) / 2)
 
 
 @pytest.mark.parametrize("name, value", [("frequency", 4.5), ("intensity", -0.1),

@@ -7,6 +7,10 @@ Parts (one or more; ``worlds`` compares against ``physics`` rows of the same pro
   worlds   each task's ``step`` (every env in its own world, terminations and rewards, no
            policy) with the same controls, its share of bare physics at the same batch, the
            time of one depth image for all envs, and the depth error against MuJoCo C.
+  train    whole ARS iterations of the default training config (rays, CNN, LL, PMTG,
+           physics, ARS update) per task and number of directions: compile time, env steps
+           lived per second, steps computed per second (finished envs wait for the batch's
+           last one), peak device memory, beside bare physics at the same batch.
 
 Each part prints a markdown table and writes JSON (and the same table) into ``--out``.
 Timings are wall-clock around ``block_until_ready``, after a compiled warm-up run; the figure
@@ -16,6 +20,7 @@ is the median of ``--repeats`` runs.
 from __future__ import annotations
 
 import argparse
+import ast
 import dataclasses
 import json
 import platform
@@ -27,13 +32,12 @@ from pathlib import Path
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from mujoco import mjx
 
-import numpy as np
+from pixels2legs import camera, pmtg, progress, robot, sim, tasks, trainer
 
-from pixels2legs import camera, pmtg, robot, sim, tasks
-
-TROT = pmtg.make_params(frequency=2.5, intensity=0.3, height=-0.1)
+TROT = pmtg.make_params(**pmtg.NOMINAL)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,7 +46,7 @@ class Solver:
     ls_iterations: int
 
     @classmethod
-    def parse(cls, text: str) -> "Solver":
+    def parse(cls, text: str) -> Solver:
         try:
             iterations, ls_iterations = (int(v) for v in text.split("/"))
         except ValueError:
@@ -123,16 +127,18 @@ def make_task_program(task, num_steps: int):
     return jax.jit(run)
 
 
-def time_task(name: str, batch: int, num_steps: int, repeats: int) -> dict:
+def time_task(name: str, batch: int, num_steps: int, repeats: int, settings=None) -> dict:
     """Env steps/s of a task without a policy, and the time of one depth image for all envs."""
-    task = tasks.make(name, max_steps=10 * num_steps)
+    settings = settings or {}
+    task = tasks.make(name, max_steps=10 * num_steps, **settings)
     states = jax.jit(jax.vmap(task.reset))(jax.random.split(jax.random.key(1), batch))
     table, shifts = trot_table(float(task.model.opt.timestep), batch)
     compile_s, seconds, out, _ = time_program(make_task_program(task, num_steps),
                                               (states, table, shifts), repeats)
     depth_compile_s, depth_s, _, depth = time_program(jax.jit(jax.vmap(task.depth)), (out,),
                                                       repeats)
-    return {"task": name, "batch": batch, "steps": num_steps, "compile_s": compile_s,
+    label = name + "".join(f" {k}={v}" for k, v in settings.items())
+    return {"task": label, "batch": batch, "steps": num_steps, "compile_s": compile_s,
             "run_s": seconds, "env_steps_per_s": batch * num_steps / seconds,
             "depth_ms": 1e3 * depth_s, "depth_compile_s": depth_compile_s,
             "depth_max_error_m": depth_error_against_c(task, states, depth(states)),
@@ -205,13 +211,68 @@ def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     rows = []
     for batch in args.worlds_batch:
         for name in args.task:
-            row = time_task(name, batch, args.steps, args.repeats)
+            row = time_task(name, batch, args.steps, args.repeats, args.setting)
             rows.append(row)
             print(f"{name} batch {batch}: {rate(row['env_steps_per_s'])} env steps/s, "
                   f"depth {row['depth_ms']:.1f} ms, error {row['depth_max_error_m']:.1e} m",
                   flush=True)
             write_results(args.out, "worlds", rows, worlds_table(rows, physics))
     print(worlds_table(rows, physics))
+
+
+def time_training(name: str, directions: int, iterations: int) -> dict:
+    ars_config = dataclasses.replace(trainer.TrainConfig().ars, directions=directions,
+                                     top=max(1, directions // 2))
+    config = trainer.TrainConfig(task=name, ars=ars_config)
+    program = trainer.trainer_for(config)
+    state = program.initial_state(config.seed)
+    compiled = program.compiled(state)
+    seconds, lived, computed = [], [], []
+    for _ in range(iterations):
+        began = time.perf_counter()
+        state, log = compiled(state)
+        log = jax.device_get(log)
+        seconds.append(time.perf_counter() - began)
+        lived.append(int(log.env_steps))
+        computed.append(int(log.computed_steps))
+    return {"task": name, "directions": directions, "batch": program.envs,
+            "compile_s": program.compile_seconds, "iteration_s": seconds,
+            "env_steps_per_s": sum(lived) / sum(seconds),
+            "computed_steps_per_s": sum(computed) / sum(seconds),
+            "mean_length": sum(lived) / (iterations * program.envs),
+            "peak_device_bytes": progress.peak_device_bytes()}
+
+
+def training_table(rows: list[dict], physics: dict) -> str:
+    lines = ["| task | directions | batch | lived env steps/s | computed steps/s | bare physics | "
+             "computed / bare | mean episode length | compile (s) | peak memory (GiB) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        bare = physics[r["batch"]]["env_steps_per_s"]
+        memory = r["peak_device_bytes"]
+        memory = "n/a" if memory is None else f"{memory / 2 ** 30:.2f}"
+        lines.append(f"| {r['task']} | {r['directions']} | {r['batch']} | "
+                     f"{rate(r['env_steps_per_s'])} | {rate(r['computed_steps_per_s'])} | "
+                     f"{rate(bare)} | {r['computed_steps_per_s'] / bare:.0%} | "
+                     f"{r['mean_length']:.0f} | {r['compile_s']:.1f} | {memory} |")
+    return "\n".join(lines)
+
+
+def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
+    physics = {r["batch"]: r for r in physics_rows if r["solver"] == physics_rows[0]["solver"]} \
+        if physics_rows else {}
+    rows = []
+    for directions in args.directions:
+        for name in args.train_task:
+            row = time_training(name, directions, args.train_iterations)
+            if row["batch"] not in physics:
+                physics[row["batch"]] = time_physics(None, row["batch"], args.steps, args.repeats)
+            rows.append(row)
+            print(f"train {name} x {directions} directions: {rate(row['env_steps_per_s'])} "
+                  f"lived, {rate(row['computed_steps_per_s'])} computed steps/s, compile "
+                  f"{row['compile_s']:.1f} s", flush=True)
+            write_results(args.out, "train", rows, training_table(rows, physics))
+    print(training_table(rows, physics))
 
 
 def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
@@ -222,10 +283,20 @@ def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
     (out / f"{part}.md").write_text(f"{meta['device']}, {meta['date']}\n\n{table}\n")
 
 
+def parse_setting(text: str) -> tuple[str, object]:
+    field, _, value = text.partition("=")
+    if not field or not value:
+        raise argparse.ArgumentTypeError(f"setting {text!r} is not FIELD=VALUE")
+    try:
+        return field, ast.literal_eval(value)
+    except (ValueError, SyntaxError):
+        return field, value
+
+
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", nargs="+", choices=["physics", "worlds"])
+    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "train"])
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
@@ -235,8 +306,16 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--solver", type=Solver.parse, nargs="+", default=[None],
                         help="ITERATIONS/LS_ITERATIONS, one or more (default: the MJCF's own)")
+    parser.add_argument("--setting", type=parse_setting, nargs="*", default=[],
+                        metavar="FIELD=VALUE", help="task config overrides for the worlds part")
+    parser.add_argument("--train-task", nargs="+", default=["cliff"], choices=list(tasks.names()))
+    parser.add_argument("--directions", type=int, nargs="+",
+                        default=[trainer.TrainConfig().ars.directions],
+                        help="ARS directions of the train part (batch = 6 x directions)")
+    parser.add_argument("--train-iterations", type=int, default=3)
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     args = parser.parse_args(argv)
+    args.setting = dict(args.setting)
     if min(args.batch + args.worlds_batch) < 1 or args.steps < 1 or args.repeats < 1:
         parser.error("--batch, --worlds-batch, --steps and --repeats must be positive")
     return args
@@ -248,6 +327,8 @@ def main(argv=None) -> None:
     physics_rows = run_physics(args) if "physics" in args.part else []
     if "worlds" in args.part:
         run_worlds(args, physics_rows)
+    if "train" in args.part:
+        run_training(args, physics_rows)
 
 
 if __name__ == "__main__":

@@ -43,12 +43,15 @@ class CliffConfig:
     wavelength: tuple[float, float] = (8.0, 20.0)  # m
     straight_start: float = 1.0  # m: the curve bends only beyond this x
     max_curvature: float = 0.5  # 1/m (turn radius at least 2 m)
+    contact_pairs: int = 8  # foot-box pairs MJX keeps per step, nearest first (max_geom_pairs)
     max_steps: int = world.MAX_STEPS
     camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=35.0)
 
     def __post_init__(self):
         if self.width <= 0.4:
             raise ValueError(f"cliff width {self.width} m is too narrow for the robot (> 0.4)")
+        if self.contact_pairs < 1:
+            raise ValueError(f"cliff contact_pairs {self.contact_pairs} must be at least 1")
         if self.x_range[0] > -0.5 or self.x_range[1] <= self.x_range[0] + self.segment_length:
             raise ValueError(f"cliff x_range {self.x_range} must start behind the robot (<= -0.5)")
 
@@ -79,9 +82,9 @@ def build_model(config: CliffConfig) -> mujoco.MjModel:
     spec.worldbody.add_geom(name="cliff_floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
                             size=[0, 0, 0.1], pos=[0, 0, -config.drop], material="floor",
                             group=0, contype=0, conaffinity=0)
-    # Each foot touches at most two boxes; cull the 4 x segments foot-box pairs to the 8
-    # nearest (by bounding sphere) before the collision functions run.
-    spec.add_numeric(name="max_geom_pairs", data=[8])
+    # Each foot touches at most two boxes; cull the 4 x segments foot-box pairs to the
+    # ``contact_pairs`` nearest (by bounding sphere) before the collision functions run.
+    spec.add_numeric(name="max_geom_pairs", data=[config.contact_pairs])
     return tasks.compile_world(spec)
 
 

@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 # The documented open-loop trot: it walks forward about 1.2 m in 3 s in MJX (tests/test_physics.py).
-TROT = {"frequency": 2.5, "intensity": 0.3, "height": -0.1}
+TROT = pmtg.NOMINAL
 
 
 def parse_args(argv=None) -> argparse.Namespace:

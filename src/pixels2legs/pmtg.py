@@ -42,6 +42,9 @@ SWING_AMPLITUDE = 0.5
 LIFT = 0.9
 STANCE_DEPTH = 0.1
 
+# The documented open-loop trot: what a policy output of zero runs (``params_from_action``).
+NOMINAL = {"frequency": 2.5, "intensity": 0.3, "height": -0.1}
+
 # Phase offsets in cycles, legs FR, FL, RR, RL: diagonal pairs (FR, RL) and (FL, RR) move together.
 TROT_OFFSETS = (0.5, 0.0, 0.0, 0.5)
 
@@ -73,11 +76,13 @@ def make_params(frequency: float, intensity: float, height: float = 0.0) -> PMTG
 
 
 def params_from_action(action: jax.Array) -> PMTGParams:
-    """Map a policy output in [-1, 1]^3 (frequency, intensity, height) onto the ranges."""
-    unit = (jnp.clip(action, -1.0, 1.0) + 1.0) / 2.0
+    """Map a policy output in [-1, 1]^3 (frequency, intensity, height) onto the ranges,
+    piecewise linearly: -1 is the low end, 0 the ``NOMINAL`` trot, 1 the high end."""
+    action = jnp.clip(action, -1.0, 1.0)
     low = jnp.array([RANGES[n][0] for n in PARAM_NAMES])
     high = jnp.array([RANGES[n][1] for n in PARAM_NAMES])
-    values = low + unit * (high - low)
+    nominal = jnp.array([NOMINAL[n] for n in PARAM_NAMES])
+    values = nominal + action * jnp.where(action >= 0.0, high - nominal, nominal - low)
     return PMTGParams(*(values[..., i] for i in range(NUM_PARAMS)))
 
 

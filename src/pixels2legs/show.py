@@ -31,9 +31,10 @@ def rectangle(centre, yaw, half_x, half_y) -> np.ndarray:
     return corners @ np.array([[c, s], [-s, c]]) + centre
 
 
-def draw_world(axis, task: tasks.Task, state) -> None:
+def draw_world(axis, task: tasks.Task, w: world.World) -> None:
+    """The world's boxes (walkway, pillars, walls) and, for the goal task, the goal."""
     model = task.model
-    pos, quat = np.asarray(state.world.geom_pos), np.asarray(state.world.geom_quat)
+    pos, quat = np.asarray(w.geom_pos), np.asarray(w.geom_quat)
     for g in range(model.ngeom):
         name = model.geom(g).name
         if model.geom_bodyid[g] != 0 or model.geom_type[g] != mujoco.mjtGeom.mjGEOM_BOX:
@@ -42,6 +43,10 @@ def draw_world(axis, task: tasks.Task, state) -> None:
         colour = "#d9cdb8" if name.startswith("cliff") else "#5a5a5a"
         axis.add_patch(Polygon(rectangle(pos[g, :2], yaw, *model.geom_size[g, :2]),
                                closed=True, facecolor=colour, edgecolor="none"))
+    if task.name == "goal":
+        goal = np.asarray(w.goal)
+        axis.add_patch(Circle(goal, task.config.goal_radius, color="tab:green", alpha=0.5))
+        axis.plot(*goal, "*", color="tab:green", markersize=14, label="goal")
 
 
 def draw_robot(axis, task: tasks.Task, state) -> None:
@@ -54,10 +59,20 @@ def draw_robot(axis, task: tasks.Task, state) -> None:
         ray = task.camera.max_range * np.array([math.cos(yaw + side * half_fov),
                                                 math.sin(yaw + side * half_fov)])
         axis.plot([xy[0], xy[0] + ray[0]], [xy[1], xy[1] + ray[1]], color="tab:blue", lw=0.8)
-    if task.name == "goal":
-        goal = np.asarray(state.world.goal)
-        axis.add_patch(Circle(goal, task.config.goal_radius, color="tab:green", alpha=0.5))
-        axis.plot(*goal, "*", color="tab:green", markersize=14, label="goal")
+
+
+def frame(axis, task: tasks.Task, path=None) -> None:
+    """Limits and labels of a top view: the arena, or the cliff up to where ``path`` got."""
+    if task.name == "cliff":
+        reach = task.config.x_range[1]
+        if path is not None and len(path):
+            reach = max(4.0, float(np.max(path[:, 0])) + 2.0)
+        axis.set(xlim=(task.config.x_range[0], min(reach, task.config.x_range[1])),
+                 ylim=(-4.5, 4.5))
+    else:
+        extent = task.config.arena / 2 + 0.3
+        axis.set(xlim=(-extent, extent), ylim=(-extent, extent))
+    axis.set(aspect="equal", xlabel="x (m)", ylabel="y (m)")
 
 
 def depth_images(task: tasks.Task, state) -> list[np.ndarray]:
@@ -76,14 +91,10 @@ def plot(task: tasks.Task, state, seed: int, path: Path) -> None:
     grid = fig.add_gridspec(1, 4, width_ratios=[2.2, 0.05, 1, 1])
     top = fig.add_subplot(grid[0])
     top.set_facecolor("#20242a" if task.name == "cliff" else "#eeeeee")
-    draw_world(top, task, state)
+    draw_world(top, task, state.world)
     draw_robot(top, task, state)
-    extent = task.config.arena / 2 + 0.3 if task.name != "cliff" else None
-    if extent:
-        top.set(xlim=(-extent, extent), ylim=(-extent, extent))
-    else:
-        top.set(xlim=task.config.x_range, ylim=(-4.5, 4.5))
-    top.set(aspect="equal", xlabel="x (m)", ylabel="y (m)", title=f"{task.name}, seed {seed}")
+    frame(top, task)
+    top.set(title=f"{task.name}, seed {seed}")
     for k, image in enumerate(depth_images(task, state)):
         axis = fig.add_subplot(grid[2 + k])
         shown = axis.imshow(image, cmap="viridis_r", vmin=0.0, vmax=1.0)

@@ -1,0 +1,194 @@
+"""``python -m pixels2legs.train``: train a policy on a task with ARS, one program per iteration.
+
+    python -m pixels2legs.train --task cliff --policy hrl --hl-period variable --iterations 200
+    python -m pixels2legs.train --resume runs/cliff-hrl-seed0-20261213-120000
+    python -m pixels2legs.train --task maze --ll-from runs/goal-hrl-.../checkpoints/200
+
+A run directory (``--run-dir``, default ``runs/<task>-<policy>-seed<N>-<time>``) receives the
+resolved config (``config.json``), one CSV row and TensorBoard scalars per iteration, orbax
+checkpoints every ``--checkpoint-every`` iterations and at the end, a learning-curve PNG and
+``summary.json`` (compile time, speed, peak device memory). ``--resume RUN_DIR`` continues from
+the last checkpoint with the run's own config (``--iterations`` may raise the target) and ends
+with the same parameters as an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import json
+import sys
+import time
+from pathlib import Path
+
+import jax
+
+from pixels2legs import ars, checkpoints, policy, progress, rollout, tasks
+from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
+
+
+@dataclasses.dataclass
+class Run:
+    config: TrainConfig
+    trainer: Trainer
+    state: ars.ARSState
+    run_dir: Path
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    d, a = TrainConfig(), ars.ARSConfig()
+    parser = argparse.ArgumentParser(prog="python -m pixels2legs.train", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--task", default=d.task, help=f"one of {', '.join(tasks.names())}")
+    parser.add_argument("--policy", default=d.policy.kind, help=", ".join(policy.KINDS))
+    parser.add_argument("--hl-period", default="variable",
+                        help="variable or a fixed period of 1, 50, 150 or 300 LL steps")
+    parser.add_argument("--hl-grid", type=int, default=d.schedule.grid,
+                        help="LL steps between HL passes of the variable period")
+    parser.add_argument("--latent-dim", type=int, default=d.policy.latent_dim, help="1, 2, 4, 8")
+    parser.add_argument("--seed", type=int, default=d.seed)
+    parser.add_argument("--iterations", type=int, default=None,
+                        help=f"ARS iterations (default {d.iterations})")
+    parser.add_argument("--max-steps", type=int, default=d.max_steps, help="LL steps per episode")
+    parser.add_argument("--directions", type=int, default=a.directions, help="ARS N")
+    parser.add_argument("--top", type=int, default=a.top, help="ARS b, directions kept")
+    parser.add_argument("--step-size", type=float, default=a.step_size, help="ARS alpha")
+    parser.add_argument("--noise", type=float, default=a.noise, help="ARS nu")
+    parser.add_argument("--episodes", type=int, default=a.episodes, help="per perturbation")
+    parser.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every)
+    parser.add_argument("--minutes", type=float, default=None,
+                        help="stop (with a checkpoint) after the iteration that passes this "
+                             "wall-clock budget; --resume continues")
+    parser.add_argument("--run-dir", type=Path, default=None)
+    parser.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR")
+    parser.add_argument("--ll-from", default=None, metavar="CHECKPOINT",
+                        help="load this run's (or checkpoint's) LL and freeze it")
+    parser.add_argument("--finetune-ll", action="store_true", help="train the loaded LL too")
+    return parser.parse_args(argv)
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    period = args.hl_period if args.hl_period == "variable" else _integer(args.hl_period)
+    return TrainConfig(
+        task=args.task, policy=policy.PolicyConfig(kind=args.policy, latent_dim=args.latent_dim),
+        schedule=rollout.Schedule(hl_period=period, grid=args.hl_grid),
+        ars=ars.ARSConfig(directions=args.directions, top=args.top, step_size=args.step_size,
+                          noise=args.noise, episodes=args.episodes),
+        max_steps=args.max_steps, seed=args.seed,
+        iterations=TrainConfig.iterations if args.iterations is None else args.iterations,
+        checkpoint_every=args.checkpoint_every,
+        ll_from=None if args.ll_from is None else str(args.ll_from),
+        finetune_ll=args.finetune_ll)
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f"HL period {text!r} is not variable or one of "
+                         f"{', '.join(map(str, rollout.FIXED_PERIODS))}") from None
+
+
+def default_run_dir(config: TrainConfig) -> Path:
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{config.task}-{config.policy.kind}-seed{config.seed}-{stamp}"
+
+
+def prepare(args: argparse.Namespace) -> Run:
+    """Everything checked and loaded before anything compiles; ValueError on bad input."""
+    if args.resume is not None:
+        return prepare_resume(args.resume, args.iterations)
+    config = config_from_args(args)
+    run_dir = args.run_dir or default_run_dir(config)
+    if (run_dir / checkpoints.CONFIG_FILE).exists():
+        raise checkpoints.CheckpointError(f"{run_dir} already holds a run; continue it with "
+                                          f"--resume {run_dir} or choose another --run-dir")
+    trainer = trainer_for(config)
+    state = trainer.initial_state(config.seed) if config.ll_from is None else \
+        transfer_state(config, trainer)
+    checkpoints.save_config_dict(run_dir, config.to_dict())
+    return Run(config, trainer, state, run_dir)
+
+
+def prepare_resume(run_dir: Path, iterations: int | None) -> Run:
+    try:
+        config = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
+    except (TypeError, KeyError) as error:
+        raise checkpoints.CheckpointError(f"{run_dir}/config.json is not a pixels2legs train "
+                                          f"config ({error})") from None
+    if iterations is not None:
+        config = dataclasses.replace(config, iterations=iterations)
+        checkpoints.save_config_dict(run_dir, config.to_dict())
+    trainer = trainer_for(config)
+    if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
+        state = trainer.initial_state(config.seed) if config.ll_from is None else \
+            transfer_state(config, trainer)
+        return Run(config, trainer, state, run_dir)
+    tree = checkpoints.restore(run_dir)
+    checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
+    return Run(config, trainer, checkpoints.state_from_tree(tree, trainer.ravel), run_dir)
+
+
+def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+    """A fresh state whose LL (and its input statistics) come from ``config.ll_from``."""
+    source_dir, iteration = checkpoints.run_dir_of(config.ll_from)
+    source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
+    if not source.policy.hierarchical:
+        raise checkpoints.CheckpointError(f"--ll-from {config.ll_from}: a {source.policy.kind} "
+                                          "policy has no LL to transfer")
+    if source.policy.latent_dim != config.policy.latent_dim:
+        raise checkpoints.CheckpointError(
+            f"--ll-from {config.ll_from} has latent dimension {source.policy.latent_dim}; "
+            f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
+    tree = checkpoints.restore(source_dir, iteration)
+    checkpoints.check_params(tree["params"]["low"], trainer.template["low"],
+                             f"--ll-from {config.ll_from}")
+    stats = ars.RunningStats(**tree["obs"])
+    return trainer.initial_state(config.seed, ll_params=tree["params"]["low"],
+                                 freeze_ll=not config.finetune_ll, ll_stats=stats)
+
+
+def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:
+    """Iterate to ``config.iterations`` (or for ``minutes``), logging and checkpointing."""
+    config, trainer, state = run.config, run.trainer, run.state
+    mgr = checkpoints.manager(run.run_dir)
+    start = int(state.iteration)
+    if not mgr.all_steps():
+        checkpoints.save(mgr, state, trainer.unravel)
+    compiled = trainer.compiled(state)
+    compile_s = trainer.compile_seconds
+    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet)
+    deadline = None if minutes is None else time.perf_counter() + 60.0 * minutes
+    log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
+                f"{trainer.envs} envs per iteration on {jax.device_count()} "
+                f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
+    while int(state.iteration) < config.iterations:
+        began = time.perf_counter()
+        state, stats = compiled(state)
+        stats = jax.device_get(stats)
+        log.record(int(state.iteration), stats, time.perf_counter() - began)
+        out_of_time = deadline is not None and time.perf_counter() > deadline
+        done = int(state.iteration) == config.iterations or out_of_time
+        if int(state.iteration) % config.checkpoint_every == 0 or done:
+            checkpoints.save(mgr, state, trainer.unravel)
+        if out_of_time:
+            log.message(f"stopping after {minutes} minutes at iteration {int(state.iteration)}")
+            break
+    mgr.wait_until_finished()
+    log.close(compile_s)
+    return state
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    try:
+        run = prepare(args)
+    except ValueError as error:
+        sys.exit(f"pixels2legs.train: error: {error}")
+    state = train(run, minutes=args.minutes)
+    print(json.dumps({"run_dir": str(run.run_dir), "iteration": int(state.iteration)}))
+
+
+if __name__ == "__main__":
+    main()
