@@ -162,26 +162,28 @@ def rate(steps_per_s: float) -> str:
     return f"{steps_per_s / 1e6:.2f} M" if steps_per_s >= 1e6 else f"{steps_per_s / 1e3:.1f} k"
 
 
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(map(str, row)) + " |" for row in rows])
+
+
 def physics_table(rows: list[dict]) -> str:
-    lines = ["| solver (iterations/ls) | batch | env steps/s | compile (s) | run (s) | finite |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        lines.append(f"| {r['solver']} | {r['batch']} | {rate(r['env_steps_per_s'])} | "
-                     f"{r['compile_s']:.1f} | {r['run_s']:.3f} | {r['finite']} |")
-    return "\n".join(lines)
+    return markdown_table(
+        ["solver (iterations/ls)", "batch", "env steps/s", "compile (s)", "run (s)", "finite"],
+        [[r["solver"], r["batch"], rate(r["env_steps_per_s"]), f"{r['compile_s']:.1f}",
+          f"{r['run_s']:.3f}", r["finite"]] for r in rows])
 
 
 def worlds_table(rows: list[dict], physics: dict) -> str:
-    lines = ["| task | batch | env steps/s | bare physics | share of bare physics | "
-             "depth image, all envs (ms) | depth error vs MuJoCo C (m) | compile (s) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
+    def cells(r):
         bare = physics[r["batch"]]["env_steps_per_s"]
-        lines.append(f"| {r['task']} | {r['batch']} | {rate(r['env_steps_per_s'])} | "
-                     f"{rate(bare)} | {r['env_steps_per_s'] / bare:.0%} | "
-                     f"{r['depth_ms']:.1f} | {r['depth_max_error_m']:.1e} | "
-                     f"{r['compile_s']:.1f} |")
-    return "\n".join(lines)
+        return [r["task"], r["batch"], rate(r["env_steps_per_s"]), rate(bare),
+                f"{r['env_steps_per_s'] / bare:.0%}", f"{r['depth_ms']:.1f}",
+                f"{r['depth_max_error_m']:.1e}", f"{r['compile_s']:.1f}"]
+
+    return markdown_table(["task", "batch", "env steps/s", "bare physics",
+                           "share of bare physics", "depth image, all envs (ms)",
+                           "depth error vs MuJoCo C (m)", "compile (s)"], [cells(r) for r in rows])
 
 
 def device_name() -> str:
@@ -244,18 +246,18 @@ def time_training(name: str, directions: int, iterations: int) -> dict:
 
 
 def training_table(rows: list[dict], physics: dict) -> str:
-    lines = ["| task | directions | batch | lived env steps/s | computed steps/s | bare physics | "
-             "computed / bare | mean episode length | compile (s) | peak memory (GiB) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
+    def cells(r):
         bare = physics[r["batch"]]["env_steps_per_s"]
         memory = r["peak_device_bytes"]
-        memory = "n/a" if memory is None else f"{memory / 2 ** 30:.2f}"
-        lines.append(f"| {r['task']} | {r['directions']} | {r['batch']} | "
-                     f"{rate(r['env_steps_per_s'])} | {rate(r['computed_steps_per_s'])} | "
-                     f"{rate(bare)} | {r['computed_steps_per_s'] / bare:.0%} | "
-                     f"{r['mean_length']:.0f} | {r['compile_s']:.1f} | {memory} |")
-    return "\n".join(lines)
+        return [r["task"], r["directions"], r["batch"], rate(r["env_steps_per_s"]),
+                rate(r["computed_steps_per_s"]), rate(bare),
+                f"{r['computed_steps_per_s'] / bare:.0%}", f"{r['mean_length']:.0f}",
+                f"{r['compile_s']:.1f}", "n/a" if memory is None else f"{memory / 2 ** 30:.2f}"]
+
+    return markdown_table(["task", "directions", "batch", "lived env steps/s",
+                           "computed steps/s", "bare physics", "computed / bare",
+                           "mean episode length", "compile (s)", "peak memory (GiB)"],
+                          [cells(r) for r in rows])
 
 
 def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
