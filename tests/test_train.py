@@ -122,6 +122,8 @@ def test_bad_input_gives_one_line_errors_before_compiling(runs, tmp_path):
     assert "unknown task 'stairs'" in error_of(train.main, ["--task", "stairs"])
     assert "unknown policy 'mlp'" in error_of(train.main, ["--policy", "mlp"])
     assert "HL period 7 is not" in error_of(train.main, ["--hl-period", "7"])
+    assert "flat cnn policy acts every step" in error_of(
+        train.main, ["--policy", "cnn", "--hl-period", "50"])
     assert "latent dimension 2; this run uses 4" in error_of(
         train.main, ["--run-dir", str(tmp_path / "x"), "--latent-dim", "4", "--ll-from",
                      str(runs["cliff"])])

@@ -42,8 +42,11 @@ class TrainConfig:
         if self.task not in tasks.names():
             raise ValueError(f"unknown task {self.task!r}; choose one of "
                              f"{', '.join(tasks.names())}")
+        if not self.policy.hierarchical and self.schedule.hl_period == "variable":
+            object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))  # its default
         if not self.policy.hierarchical and self.schedule.hl_period != 1:
-            object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))
+            raise ValueError(f"the flat cnn policy acts every step; HL period "
+                             f"{self.schedule.hl_period} applies to hierarchical policies only")
         if self.max_steps < 1 or self.iterations < 0 or self.checkpoint_every < 1:
             raise ValueError("max_steps and checkpoint_every must be positive, iterations >= 0")
         if self.finetune_ll and self.ll_from is None:
