@@ -87,3 +87,19 @@ def test_show_draws_a_world_beside_its_depth_images(tmp_path, capsys):
     assert path.name == "world_goal_seed3.png"
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
     assert "wrote" in capsys.readouterr().out
+
+
+def test_cpu_benchmark_steps_mujoco_c_on_every_core(tmp_path):
+    bench.main(["cpu", "--batch", "4", "--steps", "20", "--repeats", "1", "--out", str(tmp_path)])
+    result = json.loads((tmp_path / "cpu.json").read_text())
+    row = result["rows"][0]
+    assert row["batch"] == 4 and row["threads"] >= 1 and row["finite"]
+    assert row["env_steps_per_s"] > 0
+
+
+def test_scaling_plot_draws_training_against_bare_physics(tmp_path):
+    rows = [{"task": "cliff", "batch": b, "computed_steps_per_s": 3e3 * b,
+             "env_steps_per_s": 1e3 * b} for b in (256, 1024, 4096)]
+    physics = {b: {"env_steps_per_s": 4e3 * b} for b in (256, 1024, 4096)}
+    bench.plot_scaling(rows, physics, tmp_path / "scaling.png")
+    assert (tmp_path / "scaling.png").stat().st_size > 1000

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pixels2legs import checkpoints, evaluate, progress, train
+from pixels2legs import bench, checkpoints, evaluate, progress, train
 
 TINY = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100",
         "--iterations", "2", "--checkpoint-every", "1"]
@@ -154,3 +154,13 @@ def test_two_devices_give_the_result_of_one(runs, tmp_path):
     assert "on 2 cpu device(s)" in done.stdout
     np.testing.assert_allclose(flat(params_of(run_dir)), flat(params_of(runs["cliff"])),
                                rtol=1e-5, atol=1e-6)
+
+
+def test_training_benchmark_measures_the_training_program(runs, tmp_path):
+    # The same program as the cliff run's (shared compilation): 2 directions, 1 episode, 100 steps.
+    bench.main(["train", "--directions", "2", "--train-episodes", "1", "--train-max-steps",
+                "100", "--train-iterations", "1", "--steps", "5", "--repeats", "1", "--out",
+                str(tmp_path)])
+    row = json.loads((tmp_path / "train.json").read_text())["rows"][0]
+    assert row["batch"] == 4 and 0 < row["env_steps_per_s"] <= row["computed_steps_per_s"]
+    assert "computed / bare" in (tmp_path / "train.md").read_text()

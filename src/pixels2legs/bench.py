@@ -7,10 +7,13 @@ Parts (one or more; ``worlds`` compares against ``physics`` rows of the same pro
   worlds   each task's ``step`` (every env in its own world, terminations and rewards, no
            policy) with the same controls, its share of bare physics at the same batch, the
            time of one depth image for all envs, and the depth error against MuJoCo C.
+  cpu      the CPU alternative: MuJoCo C stepping the same model open loop (no policy) with
+           ``mujoco.rollout`` on every core of the machine, per batch size.
   train    whole ARS iterations of the default training config (rays, CNN, LL, PMTG,
            physics, ARS update) per task and number of directions: compile time, env steps
            lived per second, steps computed per second (finished envs wait for the batch's
-           last one), peak device memory, beside bare physics at the same batch.
+           last one), peak device memory, beside bare physics at the same batch. With several
+           ``--directions`` it also plots steps/s against the batch (``scaling.png``).
 
 Each part prints a markdown table and writes JSON (and the same table) into ``--out``.
 Timings are wall-clock around ``block_until_ready``, after a compiled warm-up run; the figure
@@ -23,6 +26,7 @@ import argparse
 import ast
 import dataclasses
 import json
+import os
 import platform
 import statistics
 import sys
@@ -32,8 +36,9 @@ from pathlib import Path
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
-from mujoco import mjx
+from mujoco import mjx, rollout
 
 from pixels2legs import camera, pmtg, progress, robot, sim, tasks, trainer
 
@@ -90,6 +95,34 @@ def time_physics(solver: Solver | None, batch: int, num_steps: int, repeats: int
     finite = bool(jnp.all(jnp.isfinite(out.qpos)))
     return {"solver": str(solver), "batch": batch, "steps": num_steps, "compile_s": compile_s,
             "run_s": seconds, "env_steps_per_s": batch * num_steps / seconds, "finite": finite}
+
+
+def time_cpu_rollout(batch: int, num_steps: int, repeats: int) -> dict:
+    """MuJoCo C on all cores (``mujoco.rollout``), the same trot controls, no policy."""
+    model = robot.load()
+    threads = os.cpu_count() or 1
+    data = mujoco.MjData(model)
+    data.qpos[:] = robot.standing_qpos(model)
+    data.ctrl[:] = robot.DEFAULT_POSE
+    mujoco.mj_forward(model, data)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    table, shifts = (np.asarray(x) for x in trot_table(float(model.opt.timestep), batch))
+    steps = (np.arange(num_steps)[None, :] + shifts[:, None]) % table.shape[0]
+    control = table[steps]  # (batch, steps, nu)
+    initial = np.tile(state, (batch, 1))
+    datas = [mujoco.MjData(model) for _ in range(threads)]
+    seconds = []
+    with rollout.Rollout(nthread=threads) as runner:
+        for _ in range(repeats + 1):  # the first run warms the thread pool
+            began = time.perf_counter()
+            states, _ = runner.rollout(model, datas, initial, control)
+            seconds.append(time.perf_counter() - began)
+    run_s = statistics.median(seconds[1:])
+    return {"threads": threads, "batch": batch, "steps": num_steps, "run_s": run_s,
+            "env_steps_per_s": batch * num_steps / run_s,
+            "finite": bool(np.all(np.isfinite(states)))}
 
 
 def time_program(function, args, repeats: int):
@@ -222,10 +255,53 @@ def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     print(worlds_table(rows, physics))
 
 
-def time_training(name: str, directions: int, iterations: int) -> dict:
+def cpu_table(rows: list[dict]) -> str:
+    return markdown_table(["threads", "batch", "env steps/s", "run (s)", "finite"],
+                          [[r["threads"], r["batch"], rate(r["env_steps_per_s"]),
+                            f"{r['run_s']:.3f}", r["finite"]] for r in rows])
+
+
+def run_cpu(args: argparse.Namespace) -> None:
+    rows = []
+    for batch in args.batch:
+        rows.append(time_cpu_rollout(batch, args.steps, args.repeats))
+        print(f"MuJoCo C, {rows[-1]['threads']} threads, batch {batch}: "
+              f"{rate(rows[-1]['env_steps_per_s'])} env steps/s", flush=True)
+        write_results(args.out, "cpu", rows, cpu_table(rows))
+    print(cpu_table(rows))
+
+
+def plot_scaling(rows: list[dict], physics: dict, path: Path) -> None:
+    """Training steps/s (computed and lived) and bare physics against the batch."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axis = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    for task in sorted({r["task"] for r in rows}):
+        mine = sorted((r for r in rows if r["task"] == task), key=lambda r: r["batch"])
+        batches = [r["batch"] for r in mine]
+        axis.plot(batches, [r["computed_steps_per_s"] for r in mine], "o-",
+                  label=f"{task}: training, computed")
+        axis.plot(batches, [r["env_steps_per_s"] for r in mine], "s--",
+                  label=f"{task}: training, lived")
+    bare = sorted(physics.items())
+    axis.plot([b for b, _ in bare], [r["env_steps_per_s"] for _, r in bare], "k^:",
+              label="bare mjx.step")
+    axis.set(xscale="log", yscale="log", xlabel="envs per iteration (batch)",
+             ylabel="env steps per second", title=f"{device_name()}, {date.today()}")
+    axis.grid(alpha=0.3, which="both")
+    axis.legend()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def time_training(name: str, directions: int, iterations: int, episodes: int,
+                  max_steps: int) -> dict:
     ars_config = dataclasses.replace(trainer.TrainConfig().ars, directions=directions,
-                                     top=max(1, directions // 2))
-    config = trainer.TrainConfig(task=name, ars=ars_config)
+                                     top=max(1, directions // 2), episodes=episodes)
+    config = trainer.TrainConfig(task=name, ars=ars_config, max_steps=max_steps)
     program = trainer.trainer_for(config)
     state = program.initial_state(config.seed)
     compiled = program.compiled(state)
@@ -266,7 +342,8 @@ def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     rows = []
     for directions in args.directions:
         for name in args.train_task:
-            row = time_training(name, directions, args.train_iterations)
+            row = time_training(name, directions, args.train_iterations, args.train_episodes,
+                                args.train_max_steps)
             if row["batch"] not in physics:
                 physics[row["batch"]] = time_physics(None, row["batch"], args.steps, args.repeats)
             rows.append(row)
@@ -274,6 +351,8 @@ def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
                   f"lived, {rate(row['computed_steps_per_s'])} computed steps/s, compile "
                   f"{row['compile_s']:.1f} s", flush=True)
             write_results(args.out, "train", rows, training_table(rows, physics))
+            if len(rows) > 1:
+                plot_scaling(rows, physics, args.out / "scaling.png")
     print(training_table(rows, physics))
 
 
@@ -298,7 +377,7 @@ def parse_setting(text: str) -> tuple[str, object]:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "train"])
+    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "cpu", "train"])
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
@@ -315,6 +394,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                         default=[trainer.TrainConfig().ars.directions],
                         help="ARS directions of the train part (batch = 6 x directions)")
     parser.add_argument("--train-iterations", type=int, default=3)
+    parser.add_argument("--train-episodes", type=int, default=trainer.TrainConfig().ars.episodes,
+                        help="episodes per perturbation in the train part")
+    parser.add_argument("--train-max-steps", type=int, default=trainer.TrainConfig().max_steps,
+                        help="episode length in the train part")
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     args = parser.parse_args(argv)
     args.setting = dict(args.setting)
@@ -329,6 +412,8 @@ def main(argv=None) -> None:
     physics_rows = run_physics(args) if "physics" in args.part else []
     if "worlds" in args.part:
         run_worlds(args, physics_rows)
+    if "cpu" in args.part:
+        run_cpu(args)
     if "train" in args.part:
         run_training(args, physics_rows)
 
