@@ -164,3 +164,15 @@ def test_training_benchmark_measures_the_training_program(runs, tmp_path):
     row = json.loads((tmp_path / "train.json").read_text())["rows"][0]
     assert row["batch"] == 4 and 0 < row["env_steps_per_s"] <= row["computed_steps_per_s"]
     assert "computed / bare" in (tmp_path / "train.md").read_text()
+
+
+def test_paper_table_benchmark_times_inference_size_and_training(runs, tmp_path):
+    # The maze run's program (period 50) serves the training column.
+    bench.main(["paper", "--paper-task", "maze", "--periods", "50", "--directions", "2",
+                "--train-episodes", "1", "--train-max-steps", "100", "--train-iterations", "1",
+                "--calls", "20", "--out", str(tmp_path)])
+    row = json.loads((tmp_path / "paper.json").read_text())["rows"][0]
+    assert row["hl_period"] == 50 and row["hl_s"] > 0 and row["ll_s"] > 0
+    assert row["control_step_s"] == pytest.approx(row["hl_s"] / 50 + row["ll_s"])
+    assert row["effective_size"] == pytest.approx(2975 / 50 + 300)
+    assert "| 50 |" in (tmp_path / "paper.md").read_text()

@@ -7,6 +7,10 @@ Parts (one or more; ``worlds`` compares against ``physics`` rows of the same pro
   worlds   each task's ``step`` (every env in its own world, terminations and rewards, no
            policy) with the same controls, its share of bare physics at the same batch, the
            time of one depth image for all envs, and the depth error against MuJoCo C.
+  paper    the paper's table (goal finding, HL period 1, 50, 150, 300, variable): inference
+           time of one control step for one robot (HL pass / n + LL and PMTG step, each the
+           median of ``--calls`` jitted calls; run with JAX_PLATFORMS=cpu for the CPU figure),
+           effective policy size, and training speed at ``--directions``, beside the paper's.
   cpu      the CPU alternative: MuJoCo C stepping the same model open loop (no policy) with
            ``mujoco.rollout`` on every core of the machine, per batch size.
   train    whole ARS iterations of the default training config (rays, CNN, LL, PMTG,
@@ -38,9 +42,10 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
-from mujoco import mjx, rollout
+from mujoco import mjx
+from mujoco import rollout as mj_rollout
 
-from pixels2legs import camera, pmtg, progress, robot, sim, tasks, trainer
+from pixels2legs import ars, camera, pmtg, policy, progress, robot, rollout, sim, tasks, trainer
 
 TROT = pmtg.make_params(**pmtg.NOMINAL)
 
@@ -114,7 +119,7 @@ def time_cpu_rollout(batch: int, num_steps: int, repeats: int) -> dict:
     initial = np.tile(state, (batch, 1))
     datas = [mujoco.MjData(model) for _ in range(threads)]
     seconds = []
-    with rollout.Rollout(nthread=threads) as runner:
+    with mj_rollout.Rollout(nthread=threads) as runner:
         for _ in range(repeats + 1):  # the first run warms the thread pool
             began = time.perf_counter()
             states, _ = runner.rollout(model, datas, initial, control)
@@ -255,6 +260,71 @@ def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     print(worlds_table(rows, physics))
 
 
+# The paper's goal-finding table: inference time (s), effective size, training timesteps/s.
+PAPER_TABLE = {1: (0.03, 3256, 210.2), 50: (0.0007, 359.1, 1977.3),
+               150: (0.0003, 319.7, 1689.8), 300: (0.0002, 309.8, 1803.8),
+               "variable": (0.00055, 328.2, 1774.2)}
+
+
+def median_call_seconds(function, argument, calls: int) -> float:
+    jax.block_until_ready(function(argument))  # compiles
+    times = []
+    for _ in range(calls):
+        began = time.perf_counter()
+        jax.block_until_ready(function(argument))
+        times.append(time.perf_counter() - began)
+    return statistics.median(times)
+
+
+def time_inference(name: str, calls: int) -> dict:
+    """Seconds of one HL pass and of one LL + PMTG step for one robot (no physics)."""
+    program = trainer.trainer_for(trainer.TrainConfig(task=name))
+    hierarchy = program.hierarchy
+    params = program.unravel(program.initial_state(0).theta)
+    norm = ars.normalizer(ars.stats_init(hierarchy.obs_dim))
+    walker = jax.jit(hierarchy.start)(jax.random.key_data(jax.random.key(0)))
+    think = jax.jit(lambda w: hierarchy.think(params, norm, w))
+    act = jax.jit(lambda w: hierarchy.act(params, norm, w)[0])
+    counts = policy.parameter_counts(program.config.policy, program.task.task_obs_dim)
+    return {"hl_s": median_call_seconds(think, walker, calls),
+            "ll_s": median_call_seconds(act, walker, calls), "counts": counts}
+
+
+def run_paper(args: argparse.Namespace) -> None:
+    inference = time_inference(args.paper_task, args.calls)
+    rows = []
+    for period in args.periods:
+        train = time_training(args.paper_task, args.directions[0], args.train_iterations,
+                              args.train_episodes, args.train_max_steps,
+                              rollout.Schedule(hl_period=period))
+        n = train["steps_per_decision"] if period == "variable" else period
+        rows.append({"hl_period": period, "steps_per_decision": n, **inference,
+                     "control_step_s": inference["hl_s"] / n + inference["ll_s"],
+                     "effective_size": policy.effective_size(inference["counts"], n),
+                     "training": train})
+        print(f"HL period {period}: control step {rows[-1]['control_step_s'] * 1e3:.3f} ms, "
+              f"training {rate(train['env_steps_per_s'])} steps/s", flush=True)
+        write_results(args.out, "paper", rows, paper_table(rows))
+    print(paper_table(rows))
+
+
+def paper_table(rows: list[dict]) -> str:
+    def cells(r):
+        paper_s, paper_size, paper_speed = PAPER_TABLE[r["hl_period"]]
+        speed = r["training"]["env_steps_per_s"]
+        return [r["hl_period"], f"{r['control_step_s']:.2e}", f"{paper_s:.2e}",
+                f"{paper_s / r['control_step_s']:.0f}x", f"{r['effective_size']:.1f}",
+                paper_size, rate(speed), f"{paper_speed:.1f}", f"{speed / paper_speed:.0f}x"]
+
+    return markdown_table(["HL period", "control step (s)", "paper (s)", "paper / ours",
+                           "effective size", "paper", "training steps/s (lived)", "paper",
+                           "ours / paper"], [cells(r) for r in rows])
+
+
+def parse_period(text: str):
+    return text if text == "variable" else int(text)
+
+
 def cpu_table(rows: list[dict]) -> str:
     return markdown_table(["threads", "batch", "env steps/s", "run (s)", "finite"],
                           [[r["threads"], r["batch"], rate(r["env_steps_per_s"]),
@@ -298,14 +368,15 @@ def plot_scaling(rows: list[dict], physics: dict, path: Path) -> None:
 
 
 def time_training(name: str, directions: int, iterations: int, episodes: int,
-                  max_steps: int) -> dict:
+                  max_steps: int, schedule: rollout.Schedule = rollout.Schedule()) -> dict:
     ars_config = dataclasses.replace(trainer.TrainConfig().ars, directions=directions,
                                      top=max(1, directions // 2), episodes=episodes)
-    config = trainer.TrainConfig(task=name, ars=ars_config, max_steps=max_steps)
+    config = trainer.TrainConfig(task=name, ars=ars_config, max_steps=max_steps,
+                                 schedule=schedule)
     program = trainer.trainer_for(config)
     state = program.initial_state(config.seed)
     compiled = program.compiled(state)
-    seconds, lived, computed = [], [], []
+    seconds, lived, computed, decisions = [], [], [], []
     for _ in range(iterations):
         began = time.perf_counter()
         state, log = compiled(state)
@@ -313,11 +384,13 @@ def time_training(name: str, directions: int, iterations: int, episodes: int,
         seconds.append(time.perf_counter() - began)
         lived.append(int(log.env_steps))
         computed.append(int(log.computed_steps))
+        decisions.append(float(log.mean_decisions) * program.envs)
     return {"task": name, "directions": directions, "batch": program.envs,
             "compile_s": program.compile_seconds, "iteration_s": seconds,
             "env_steps_per_s": sum(lived) / sum(seconds),
             "computed_steps_per_s": sum(computed) / sum(seconds),
             "mean_length": sum(lived) / (iterations * program.envs),
+            "steps_per_decision": sum(lived) / max(sum(decisions), 1.0),
             "peak_device_bytes": progress.peak_device_bytes()}
 
 
@@ -377,7 +450,7 @@ def parse_setting(text: str) -> tuple[str, object]:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "cpu", "train"])
+    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "paper", "cpu", "train"])
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
@@ -393,6 +466,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--directions", type=int, nargs="+",
                         default=[trainer.TrainConfig().ars.directions],
                         help="ARS directions of the train part (batch = 6 x directions)")
+    parser.add_argument("--paper-task", default="goal", choices=list(tasks.names()))
+    parser.add_argument("--periods", type=parse_period, nargs="+",
+                        default=[1, 50, 150, 300, "variable"], help="HL periods of the paper part")
+    parser.add_argument("--calls", type=int, default=1000, help="timed calls per inference")
     parser.add_argument("--train-iterations", type=int, default=3)
     parser.add_argument("--train-episodes", type=int, default=trainer.TrainConfig().ars.episodes,
                         help="episodes per perturbation in the train part")
@@ -412,6 +489,8 @@ def main(argv=None) -> None:
     physics_rows = run_physics(args) if "physics" in args.part else []
     if "worlds" in args.part:
         run_worlds(args, physics_rows)
+    if "paper" in args.part:
+        run_paper(args)
     if "cpu" in args.part:
         run_cpu(args)
     if "train" in args.part:

@@ -131,10 +131,21 @@ class Hierarchy:
                       episode_return=jnp.float32(0), decisions=jnp.int32(0),
                       sums=ars.ObservationSums(jnp.float32(0), jnp.zeros(dim), jnp.zeros(dim)))
 
+    def think(self, params, norm: ars.Normalizer, walker: Walker) -> policy.HighOutput:
+        """One HL pass: the depth image and the HL network."""
+        task_obs = norm(self.observe(walker))[:self.task.task_obs_dim]
+        return self.policy.high(params, self.task.depth(walker.env), task_obs)
+
+    def act(self, params, norm: ars.Normalizer, walker: Walker):
+        """One LL step without the physics: (motor targets, advanced TG, raw observation)."""
+        raw = self.observe(walker)
+        ll_obs = norm(raw)[self.task.task_obs_dim:]
+        ctrl, tg = ll_control(walker.tg, self.policy.low(params, walker.command, ll_obs), self.dt)
+        return ctrl, tg, raw
+
     def decide(self, params, norm: ars.Normalizer, walker: Walker) -> tuple[Walker, jax.Array]:
         """The HL pass at a block start; returns the walker and whether it took a decision."""
-        task_obs = norm(self.observe(walker))[:self.task.task_obs_dim]
-        out = self.policy.high(params, self.task.depth(walker.env), task_obs)
+        out = self.think(params, norm, walker)
         due = (walker.until_hl <= 0) & ~walker.env.done
         if self.schedule.variable:
             duration = duration_steps(out.duration, self.schedule.grid)
@@ -146,9 +157,7 @@ class Hierarchy:
         return walker, due
 
     def ll_step(self, params, norm: ars.Normalizer, walker: Walker) -> Walker:
-        raw = self.observe(walker)
-        ll_obs = norm(raw)[self.task.task_obs_dim:]
-        ctrl, tg = ll_control(walker.tg, self.policy.low(params, walker.command, ll_obs), self.dt)
+        ctrl, tg, raw = self.act(params, norm, walker)
         alive = ~walker.env.done
         env = self.task.step(walker.env, ctrl)
         live = alive.astype(jnp.float32)
