@@ -43,7 +43,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--task", default=d.task, help=f"one of {', '.join(tasks.names())}")
     parser.add_argument("--policy", default=d.policy.kind, help=", ".join(policy.KINDS))
     parser.add_argument("--hl-period", default="variable",
-                        help="variable or a fixed period of 1, 50, 150 or 300 LL steps")
+                        help="variable or a fixed period of 1, 50, 150 or 300 LL steps "
+                             "(the cnn policy: 1)")
     parser.add_argument("--hl-grid", type=int, default=d.schedule.grid,
                         help="LL steps between HL passes of the variable period")
     parser.add_argument("--latent-dim", type=int, default=d.policy.latent_dim, help="1, 2, 4, 8")
