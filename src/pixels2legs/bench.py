@@ -242,9 +242,14 @@ def run_physics(args: argparse.Namespace) -> list[dict]:
     return rows
 
 
+def physics_by_batch(rows: list[dict]) -> dict:
+    """Bare-physics rows of the first solver setting, by batch."""
+    return {r["batch"]: r for r in rows if r["solver"] == rows[0]["solver"]}
+
+
 def run_worlds(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     """Each task at each batch, beside bare physics of the same batch from this process."""
-    physics = {r["batch"]: r for r in physics_rows if r["solver"] == physics_rows[0]["solver"]}
+    physics = physics_by_batch(physics_rows)
     for batch in args.worlds_batch:
         if batch not in physics:
             physics[batch] = time_physics(None, batch, args.steps, args.repeats)
@@ -319,10 +324,6 @@ def paper_table(rows: list[dict]) -> str:
     return markdown_table(["HL period", "control step (s)", "paper (s)", "paper / ours",
                            "effective size", "paper", "training steps/s (lived)", "paper",
                            "ours / paper"], [cells(r) for r in rows])
-
-
-def parse_period(text: str):
-    return text if text == "variable" else int(text)
 
 
 def cpu_table(rows: list[dict]) -> str:
@@ -410,8 +411,7 @@ def training_table(rows: list[dict], physics: dict) -> str:
 
 
 def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
-    physics = {r["batch"]: r for r in physics_rows if r["solver"] == physics_rows[0]["solver"]} \
-        if physics_rows else {}
+    physics = physics_by_batch(physics_rows)
     rows = []
     for directions in args.directions:
         for name in args.train_task:
@@ -467,7 +467,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                         default=[trainer.TrainConfig().ars.directions],
                         help="ARS directions of the train part (batch = 6 x directions)")
     parser.add_argument("--paper-task", default="goal", choices=list(tasks.names()))
-    parser.add_argument("--periods", type=parse_period, nargs="+",
+    parser.add_argument("--periods", type=rollout.parse_period, nargs="+",
                         default=[1, 50, 150, 300, "variable"], help="HL periods of the paper part")
     parser.add_argument("--calls", type=int, default=1000, help="timed calls per inference")
     parser.add_argument("--train-iterations", type=int, default=3)

@@ -57,6 +57,14 @@ class Schedule:
         return self.grid if self.variable else int(self.hl_period)
 
 
+def parse_period(text: str) -> str | int:
+    """An HL period from the command line: "variable" or one of FIXED_PERIODS."""
+    if text != "variable" and not text.isdigit():
+        raise ValueError(f"HL period {text!r} is not variable or one of "
+                         f"{', '.join(map(str, FIXED_PERIODS))}")
+    return text if text == "variable" else int(text)
+
+
 def duration_steps(unit, grid: int):
     """The HL's duration output in [-1, 1] as LL steps on the grid, in [50, 300]."""
     steps = MIN_DURATION + (jnp.clip(unit, -1.0, 1.0) + 1.0) / 2.0 * (MAX_DURATION - MIN_DURATION)
@@ -109,7 +117,8 @@ class Hierarchy:
                              f"{pol.config.resolution} image; the task's camera gives "
                              f"{task.camera.resolution}")
         if not pol.config.hierarchical and schedule.block != 1:
-            raise ValueError("the flat cnn policy acts every step: use HL period 1")
+            raise ValueError(f"the flat cnn policy acts every step; HL period "
+                             f"{schedule.hl_period} applies to hierarchical policies only")
         self.task, self.policy, self.schedule = task, pol, schedule
         self.dt = float(task.model.opt.timestep)
         self.num_blocks = math.ceil(task.max_steps / schedule.block)

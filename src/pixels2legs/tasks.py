@@ -120,18 +120,27 @@ def names() -> tuple[str, ...]:
     return tuple(_registry())
 
 
+def default_config(name: str):
+    """The default config of the task called ``name`` (nothing is built)."""
+    return _lookup(name)[1]()
+
+
 def make(name: str, **overrides) -> Task:
     """The task called ``name``; keyword arguments override fields of its config."""
-    registry = _registry()
-    if name not in registry:
-        raise ValueError(f"unknown task {name!r}; choose one of {', '.join(registry)}")
-    task_class, config_class = registry[name]
+    task_class, config_class = _lookup(name)
     fields = {f.name for f in dataclasses.fields(config_class)}
     unknown = sorted(set(overrides) - fields)
     if unknown:
         raise ValueError(f"task {name!r} has no setting {', '.join(unknown)}; "
                          f"its settings are {', '.join(sorted(fields))}")
     return task_class(config_class(**overrides))
+
+
+def _lookup(name: str):
+    registry = _registry()
+    if name not in registry:
+        raise ValueError(f"unknown task {name!r}; choose one of {', '.join(registry)}")
+    return registry[name]
 
 
 def _registry():

@@ -70,7 +70,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
-    period = args.hl_period if args.hl_period == "variable" else _integer(args.hl_period)
+    period = rollout.parse_period(args.hl_period)
     return TrainConfig(
         task=args.task, policy=policy.PolicyConfig(kind=args.policy, latent_dim=args.latent_dim),
         schedule=rollout.Schedule(hl_period=period, grid=args.hl_grid),
@@ -81,14 +81,6 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         checkpoint_every=args.checkpoint_every,
         ll_from=None if args.ll_from is None else str(args.ll_from),
         finetune_ll=args.finetune_ll)
-
-
-def _integer(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise ValueError(f"HL period {text!r} is not variable or one of "
-                         f"{', '.join(map(str, rollout.FIXED_PERIODS))}") from None
 
 
 def default_run_dir(config: TrainConfig) -> Path:
@@ -106,8 +98,7 @@ def prepare(args: argparse.Namespace) -> Run:
         raise checkpoints.CheckpointError(f"{run_dir} already holds a run; continue it with "
                                           f"--resume {run_dir} or choose another --run-dir")
     trainer = trainer_for(config)
-    state = trainer.initial_state(config.seed) if config.ll_from is None else \
-        transfer_state(config, trainer)
+    state = fresh_state(config, trainer)
     checkpoints.save_config_dict(run_dir, config.to_dict())
     return Run(config, trainer, state, run_dir)
 
@@ -123,12 +114,17 @@ def prepare_resume(run_dir: Path, iterations: int | None) -> Run:
         checkpoints.save_config_dict(run_dir, config.to_dict())
     trainer = trainer_for(config)
     if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
-        state = trainer.initial_state(config.seed) if config.ll_from is None else \
-            transfer_state(config, trainer)
-        return Run(config, trainer, state, run_dir)
+        return Run(config, trainer, fresh_state(config, trainer), run_dir)
     tree = checkpoints.restore(run_dir)
     checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
     return Run(config, trainer, checkpoints.state_from_tree(tree, trainer.ravel), run_dir)
+
+
+def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+    """The state a run starts from: a new policy, or one with the ``--ll-from`` LL."""
+    if config.ll_from is None:
+        return trainer.initial_state(config.seed)
+    return transfer_state(config, trainer)
 
 
 def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:

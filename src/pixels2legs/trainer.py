@@ -44,9 +44,6 @@ class TrainConfig:
                              f"{', '.join(tasks.names())}")
         if not self.policy.hierarchical and self.schedule.hl_period == "variable":
             object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))  # its default
-        if not self.policy.hierarchical and self.schedule.hl_period != 1:
-            raise ValueError(f"the flat cnn policy acts every step; HL period "
-                             f"{self.schedule.hl_period} applies to hierarchical policies only")
         if self.max_steps < 1 or self.iterations < 0 or self.checkpoint_every < 1:
             raise ValueError("max_steps and checkpoint_every must be positive, iterations >= 0")
         if self.finetune_ll and self.ll_from is None:
@@ -82,8 +79,8 @@ class IterationLog:
 
 def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> tasks.Task:
     """The task with its episode length and the camera resolution the policy reads."""
-    defaults = tasks.make(name).config
-    cam = dataclasses.replace(defaults.camera, resolution=policy_config.resolution)
+    cam = dataclasses.replace(tasks.default_config(name).camera,
+                              resolution=policy_config.resolution)
     return tasks.make(name, max_steps=max_steps, camera=cam)
 
 
