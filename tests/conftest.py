@@ -1,12 +1,20 @@
 """Shared, compiled-once fixtures: MJX compiles slowly on a CPU, so every physics test reuses
-one model and one rollout program (``sim.rollout_jit`` at 1500 steps)."""
+one model and one rollout program (``sim.rollout_jit`` at 1500 steps). The session also shares
+one persistent compilation cache, so a program rebuilt in another test or in a CLI subprocess
+loads instead of compiling again."""
 
-import jax
-import numpy as np
-import pytest
-from mujoco import mjx
+import os
+import tempfile
 
-from pixels2legs import pmtg, robot, sim
+os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", tempfile.mkdtemp(prefix="pixels2legs-xla-"))
+os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
+
+import jax  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from mujoco import mjx  # noqa: E402
+
+from pixels2legs import pmtg, robot, sim, train  # noqa: E402
 
 ROLLOUT_STEPS = 1500
 # The documented open-loop trot (also the demo's default and the benchmark's controls).
@@ -40,3 +48,21 @@ def stand_rollout(model, mx):
 def trot_rollout(model, mx):
     """(targets, trajectory) of 1500 steps of the documented open-loop trot."""
     return _rollout(model, mx, TROT)
+
+
+# Tiny training runs, one per task, shared by the training, probe and render tests.
+TINY = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100",
+        "--iterations", "2", "--checkpoint-every", "1"]
+VARIANTS = {"cliff": [], "maze": ["--hl-period", "50"], "goal": ["--policy", "cnn"]}
+
+
+def train_cli(run_dir, *extra):
+    train.main(["--run-dir", str(run_dir), *TINY, *extra])
+    return run_dir
+
+
+@pytest.fixture(scope="session")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    return {name: train_cli(root / name, "--task", name, *extra)
+            for name, extra in VARIANTS.items()}

@@ -99,3 +99,15 @@ def test_normalizer_is_the_identity_before_any_observation_and_frozen_inputs_sta
 def test_bad_ars_settings_are_refused(settings, message):
     with pytest.raises(ValueError, match=message):
         ars.ARSConfig(**settings)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_return_counts_as_the_worst_and_never_poisons_the_step(bad):
+    config = ars.ARSConfig(directions=4, top=2, step_size=0.05, noise=0.05, episodes=1)
+    state = ars.init(jnp.zeros(8), jax.random.key_data(jax.random.key(3)), obs_dim=1)
+    population, deltas, state = ars.ask(config, state)
+    returns = quadratic(population)
+    poisoned = ars.tell(config, state, deltas, returns.at[1].set(bad))
+    assert np.all(np.isfinite(np.asarray(poisoned.theta)))
+    as_worst = ars.tell(config, state, deltas, returns.at[1].set(jnp.min(returns)))
+    np.testing.assert_array_equal(np.asarray(poisoned.theta), np.asarray(as_worst.theta))

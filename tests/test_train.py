@@ -7,31 +7,18 @@ is shared by every test; resume and transfer reuse the cliff run's compiled prog
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import jax
 import numpy as np
 import pytest
 
-from pixels2legs import bench, checkpoints, evaluate, progress, train
-
-TINY = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100",
-        "--iterations", "2", "--checkpoint-every", "1"]
-VARIANTS = {"cliff": [], "maze": ["--hl-period", "50"], "goal": ["--policy", "cnn"]}
-
-
-def train_cli(run_dir, *extra):
-    train.main(["--run-dir", str(run_dir), *TINY, *extra])
-    return run_dir
-
-
-@pytest.fixture(scope="session")
-def runs(tmp_path_factory):
-    root = tmp_path_factory.mktemp("runs")
-    return {name: train_cli(root / name, "--task", name, *extra)
-            for name, extra in VARIANTS.items()}
-
+from conftest import TINY, VARIANTS, train_cli
+from pixels2legs import bench, checkpoints, evaluate, profiling, progress, train, trainer
 
 def params_of(run_dir, iteration=None):
     return checkpoints.restore(Path(run_dir), iteration)["params"]
@@ -176,3 +163,126 @@ def test_paper_table_benchmark_times_inference_size_and_training(runs, tmp_path)
     assert row["control_step_s"] == pytest.approx(row["hl_s"] / 50 + row["ll_s"])
     assert row["effective_size"] == pytest.approx(2975 / 50 + 300)
     assert "| 50 |" in (tmp_path / "paper.md").read_text()
+
+
+def test_profile_benchmark_times_the_iteration_and_its_variants(runs, tmp_path):
+    # The full iteration is the cliff run's program; physics and ars are cheap variants.
+    bench.main(["profile", "--directions", "2", "--train-episodes", "1", "--train-max-steps",
+                "100", "--train-iterations", "1", "--leave-out", "physics", "ars",
+                "--out", str(tmp_path)])
+    rows = json.loads((tmp_path / "profile.json").read_text())["rows"]
+    assert [r["left_out"] for r in rows] == ["nothing", "physics", "ars"]
+    full, still, update = rows
+    assert still["computed_steps"] == 4 * 100  # without physics nobody falls
+    assert update["computed_steps"] == 0 and update["iteration_s"] < full["iteration_s"]
+    assert "share of the iteration" in (tmp_path / "profile.md").read_text()
+
+
+@pytest.mark.parametrize("stage", ["rays", "cnn", "ll"])
+def test_every_profile_variant_traces_the_training_iteration(stage):
+    config = bench.train_config("goal", 2, 1, 100)
+    program = trainer.Trainer(config, profiling.VARIANTS[stage])
+    state, log = jax.eval_shape(program.iteration, program.initial_state(0))
+    assert log.computed_steps.shape == () and state.theta.shape == program.ravel(program.template).shape
+
+
+def test_stage_shares_split_the_iteration_by_the_variants():
+    rows = [{"left_out": "nothing", "iteration_s": 10.0, "computed_steps": 1000},
+            {"left_out": "physics", "iteration_s": 6.0, "computed_steps": 2000},
+            {"left_out": "ars", "iteration_s": 1.0, "computed_steps": 0}]
+    physics, update = profiling.stage_shares(rows)
+    assert update["stage_s"] == 1.0 and update["share"] == pytest.approx(0.1)
+    # per step: full (10 - 1) / 1000 = 9 ms, without physics (6 - 1) / 2000 = 2.5 ms
+    assert physics["stage_s"] == pytest.approx(6.5) and physics["share"] == pytest.approx(0.65)
+
+
+def test_a_run_killed_mid_iteration_resumes_and_loses_nothing(runs, tmp_path):
+    # The subprocess loads the cliff run's program from the session's compilation cache.
+    args = ["--task", "cliff", *TINY, "--iterations", "40", "--checkpoint-every", "3"]
+    killed = tmp_path / "killed"
+    child = subprocess.Popen([sys.executable, "-m", "pixels2legs.train", "--run-dir",
+                              str(killed), *args], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while len(progress.read_rows(killed / progress.CSV_FILE)) < 7:
+        assert child.poll() is None and time.monotonic() < deadline, "the run ended early"
+        time.sleep(0.02)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    assert len(progress.read_rows(killed / progress.CSV_FILE)) < 40
+    train.main(["--resume", str(killed)])
+    reference = train_cli(tmp_path / "reference", "--task", "cliff", "--iterations", "40",
+                          "--checkpoint-every", "3")
+    assert flat(params_of(killed)).tobytes() == flat(params_of(reference)).tobytes()
+    rows = progress.read_rows(killed / progress.CSV_FILE)
+    assert [int(r["iteration"]) for r in rows] == list(range(1, 41))
+
+
+def test_a_damaged_latest_checkpoint_is_passed_over_with_a_warning(runs, tmp_path):
+    damaged = tmp_path / "damaged"
+    shutil.copytree(runs["cliff"], damaged)
+    files = [f for f in (damaged / "checkpoints" / "2").rglob("*") if f.is_file()]
+    for f in files:
+        f.write_bytes(f.read_bytes()[: len(f.read_bytes()) // 2])  # truncated by a full disk
+    with pytest.warns(UserWarning, match="checkpoint 2 of .* is damaged"):
+        assert int(checkpoints.restore(damaged)["iteration"]) == 1
+    with pytest.raises(checkpoints.CheckpointError, match="checkpoint 2 of .* is damaged"):
+        checkpoints.restore(damaged, 2)
+    with pytest.warns(UserWarning, match="using the checkpoint before it"):
+        train.main(["--resume", str(damaged)])
+    assert flat(params_of(damaged)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
+
+
+def test_the_same_seed_gives_the_same_parameters_and_another_seed_others(runs, tmp_path):
+    again = train_cli(tmp_path / "again", "--task", "cliff")
+    assert flat(params_of(again)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
+    other = train_cli(tmp_path / "other", "--task", "cliff", "--seed", "1")
+    assert not np.array_equal(flat(params_of(other)), flat(params_of(runs["cliff"])))
+
+
+INVALID_TRAIN = [
+    (["--task", "stairs"], "unknown task 'stairs'; choose one of cliff, maze, goal"),
+    (["--policy", "mlp"], "unknown policy 'mlp'"),
+    (["--latent-dim", "3"], "latent dimension 3 is not one of 1, 2, 4, 8"),
+    (["--hl-period", "7"], "HL period 7 is not variable or one of 1, 50, 150, 300"),
+    (["--policy", "cnn", "--hl-period", "50"], "the flat cnn policy acts every step"),
+    (["--hl-grid", "0"], "HL grid 0 must lie in [1, 50]"),
+    (["--hl-period", "50", "--hl-grid", "10"], "--hl-grid sets the variable period's grid"),
+    (["--directions", "0"], "at least one direction"),
+    (["--episodes", "0"], "at least one direction and one episode"),
+    (["--top", "2000"], "ARS top 2000 must lie in [1, directions=1024]"),
+    (["--step-size", "0"], "must be positive and finite"),
+    (["--noise", "nan"], "must be positive and finite"),
+    (["--max-steps", "0"], "max steps 0 must be at least 1"),
+    (["--iterations", "-1"], "iterations -1 must be at least 0"),
+    (["--checkpoint-every", "0"], "checkpoint every 0 must be at least 1"),
+    (["--minutes", "0"], "--minutes 0.0 must be a positive number"),
+    (["--seed", "-1"], "--seed -1 must be zero or positive"),
+    (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
+    (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
+    (["--ll-from", "nowhere"], "nowhere does not exist"),
+]
+
+
+@pytest.mark.parametrize("argv, problem", INVALID_TRAIN, ids=[a[0] for a, _ in INVALID_TRAIN])
+def test_every_invalid_train_option_is_refused_in_one_line(argv, problem, tmp_path):
+    assert problem in error_of(train.main, ["--run-dir", str(tmp_path / "run"), *argv])
+    assert not (tmp_path / "run").exists()  # refused before anything was written
+
+
+def test_resume_refuses_options_that_would_change_the_run(runs):
+    message = error_of(train.main, ["--resume", str(runs["cliff"]), "--task", "maze",
+                                    "--noise", "0.1"])
+    assert "drop --noise, --task (only --iterations and --minutes may change)" in message
+
+
+@pytest.mark.parametrize("main, argv, problem", [
+    (evaluate.main, ["somewhere", "--episodes", "0"], "--episodes must be at least 1"),
+    (bench.main, ["train", "--directions", "0"], "--directions, --calls and --train-episodes"),
+    (bench.main, ["profile", "--train-iterations", "0"], "need --train-iterations of at least"),
+    (bench.main, ["physics", "--batch", "0"], "must be positive"),
+])
+def test_invalid_evaluate_and_bench_options_are_refused(main, argv, problem, capsys):
+    with pytest.raises(SystemExit):
+        main(argv)
+    assert problem in capsys.readouterr().err

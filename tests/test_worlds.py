@@ -160,3 +160,18 @@ def test_maze_layouts_keep_the_documented_spacing_and_clearances():
         reach = config.clearance + config.pillar_size / math.sqrt(2)
         assert np.min(np.linalg.norm(layout[:, None] - keep_out[None], axis=-1)) >= reach - 1e-5
         assert np.max(np.abs(layout)) <= config.arena / 2 - config.pillar_size / 2
+
+
+@pytest.mark.parametrize("blow_up", ["nan_position", "exploding_speed"])
+def test_an_unstable_episode_ends_with_a_finite_return_and_a_reason(blow_up):
+    c = _compiled("cliff")
+    data = c.states.data
+    if blow_up == "nan_position":
+        data = data.replace(qpos=data.qpos.at[0, 7].set(jnp.nan))
+    else:
+        data = data.replace(qvel=data.qvel.at[0, 0].set(1e4))
+    final, (reward, done, reason) = c.stand(c.states.replace(data=data))
+    reward, done, reason = (np.asarray(x) for x in (reward, done, reason))
+    assert np.all(np.isfinite(reward)) and np.all(reward[0] == 0.0)
+    assert done[0, 0] and reason[0, -1] == Reason.UNSTABLE and int(final.step[0]) == 1
+    assert not np.any(reason[1:] == Reason.UNSTABLE)  # the other envs are untouched

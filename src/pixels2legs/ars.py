@@ -38,8 +38,9 @@ class ARSConfig:
             raise ValueError("ARS needs at least one direction and one episode per direction")
         if not 1 <= self.top <= self.directions:
             raise ValueError(f"ARS top {self.top} must lie in [1, directions={self.directions}]")
-        if self.step_size <= 0 or self.noise <= 0:
-            raise ValueError("ARS step size and noise must be positive")
+        if not (0 < self.step_size < float("inf") and 0 < self.noise < float("inf")):
+            raise ValueError(f"ARS step size {self.step_size} and noise {self.noise} must be "
+                             "positive and finite")
 
     @property
     def population(self) -> int:
@@ -134,7 +135,13 @@ def ask(config: ARSConfig, state: ARSState):
 
 
 def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Array) -> ARSState:
-    """The V2-t step from the population's returns (2N,), in ``ask``'s row order."""
+    """The V2-t step from the population's returns (2N,), in ``ask``'s row order.
+
+    A non-finite return (which the rollout never produces: an unstable episode ends with what
+    it earned) counts as the population's worst finite one, so it cannot poison the step."""
+    finite = jnp.isfinite(returns)
+    worst = jnp.min(jnp.where(finite, returns, jnp.inf))
+    returns = jnp.where(finite, returns, jnp.where(jnp.isfinite(worst), worst, 0.0))
     plus, minus = returns[:config.directions], returns[config.directions:]
     _, top = jax.lax.top_k(jnp.maximum(plus, minus), config.top)
     sigma = jnp.std(jnp.concatenate([plus[top], minus[top]]))

@@ -18,6 +18,9 @@ Parts (one or more; ``worlds`` compares against ``physics`` rows of the same pro
            lived per second, steps computed per second (finished envs wait for the batch's
            last one), peak device memory, beside bare physics at the same batch. With several
            ``--directions`` it also plots steps/s against the batch (``scaling.png``).
+  profile  where an iteration of the train part's config spends its time: the full iteration
+           and variants that each leave one stage out (``--leave-out``: rays, cnn, ll,
+           physics, ars; see ``pixels2legs.profiling``), with each stage's share.
 
 Each part prints a markdown table and writes JSON (and the same table) into ``--out``.
 Timings are wall-clock around ``block_until_ready``, after a compiled warm-up run; the figure
@@ -45,7 +48,8 @@ import numpy as np
 from mujoco import mjx
 from mujoco import rollout as mj_rollout
 
-from pixels2legs import ars, camera, pmtg, policy, progress, robot, rollout, sim, tasks, trainer
+from pixels2legs import (ars, camera, pmtg, policy, profiling, progress, robot, rollout, sim, tasks,
+                        trainer)
 
 TROT = pmtg.make_params(**pmtg.NOMINAL)
 
@@ -200,6 +204,9 @@ def rate(steps_per_s: float) -> str:
     return f"{steps_per_s / 1e6:.2f} M" if steps_per_s >= 1e6 else f"{steps_per_s / 1e3:.1f} k"
 
 
+count = rate  # the same short form for a number of steps
+
+
 def markdown_table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(map(str, row)) + " |" for row in rows])
@@ -296,19 +303,27 @@ def time_inference(name: str, calls: int) -> dict:
 
 
 def run_paper(args: argparse.Namespace) -> None:
+    """With ``--train-iterations 0`` only inference is timed (the CPU run); the variable
+    schedule's steps per decision are then the middle of its range."""
     inference = time_inference(args.paper_task, args.calls)
     rows = []
     for period in args.periods:
-        train = time_training(args.paper_task, args.directions[0], args.train_iterations,
-                              args.train_episodes, args.train_max_steps,
-                              rollout.Schedule(hl_period=period))
-        n = train["steps_per_decision"] if period == "variable" else period
+        train = None
+        if args.train_iterations > 0:
+            train = time_training(args.paper_task, args.directions[0], args.train_iterations,
+                                  args.train_episodes, args.train_max_steps,
+                                  rollout.Schedule(hl_period=period))
+        n = period
+        if period == "variable":
+            middle = (rollout.MIN_DURATION + rollout.MAX_DURATION) / 2
+            n = train["steps_per_decision"] if train else middle
         rows.append({"hl_period": period, "steps_per_decision": n, **inference,
                      "control_step_s": inference["hl_s"] / n + inference["ll_s"],
                      "effective_size": policy.effective_size(inference["counts"], n),
                      "training": train})
-        print(f"HL period {period}: control step {rows[-1]['control_step_s'] * 1e3:.3f} ms, "
-              f"training {rate(train['env_steps_per_s'])} steps/s", flush=True)
+        print(f"HL period {period}: control step {rows[-1]['control_step_s'] * 1e3:.3f} ms"
+              + (f", training {rate(train['env_steps_per_s'])} steps/s" if train else ""),
+              flush=True)
         write_results(args.out, "paper", rows, paper_table(rows))
     print(paper_table(rows))
 
@@ -316,14 +331,18 @@ def run_paper(args: argparse.Namespace) -> None:
 def paper_table(rows: list[dict]) -> str:
     def cells(r):
         paper_s, paper_size, paper_speed = PAPER_TABLE[r["hl_period"]]
-        speed = r["training"]["env_steps_per_s"]
-        return [r["hl_period"], f"{r['control_step_s']:.2e}", f"{paper_s:.2e}",
-                f"{paper_s / r['control_step_s']:.0f}x", f"{r['effective_size']:.1f}",
-                paper_size, rate(speed), f"{paper_speed:.1f}", f"{speed / paper_speed:.0f}x"]
+        first = [r["hl_period"], f"{r['steps_per_decision']:.0f}", f"{r['control_step_s']:.2e}",
+                 f"{paper_s:.2e}", f"{paper_s / r['control_step_s']:.0f}x",
+                 f"{r['effective_size']:.1f}", paper_size]
+        if r["training"] is None:
+            return first + ["", "", f"{paper_speed:.1f}", ""]
+        lived, computed = (r["training"][k] for k in ("env_steps_per_s", "computed_steps_per_s"))
+        return first + [rate(lived), rate(computed), f"{paper_speed:.1f}",
+                        f"{lived / paper_speed:.0f}x"]
 
-    return markdown_table(["HL period", "control step (s)", "paper (s)", "paper / ours",
-                           "effective size", "paper", "training steps/s (lived)", "paper",
-                           "ours / paper"], [cells(r) for r in rows])
+    return markdown_table(["HL period", "LL steps per HL pass", "control step (s)", "paper (s)",
+                           "paper / ours", "effective size", "paper", "training steps/s (lived)",
+                           "computed", "paper", "lived / paper"], [cells(r) for r in rows])
 
 
 def cpu_table(rows: list[dict]) -> str:
@@ -368,12 +387,18 @@ def plot_scaling(rows: list[dict], physics: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def time_training(name: str, directions: int, iterations: int, episodes: int,
-                  max_steps: int, schedule: rollout.Schedule = rollout.Schedule()) -> dict:
+def train_config(name: str, directions: int, episodes: int, max_steps: int,
+                 schedule: rollout.Schedule = rollout.Schedule()) -> trainer.TrainConfig:
+    """The default training config at another population and episode length."""
     ars_config = dataclasses.replace(trainer.TrainConfig().ars, directions=directions,
                                      top=max(1, directions // 2), episodes=episodes)
-    config = trainer.TrainConfig(task=name, ars=ars_config, max_steps=max_steps,
-                                 schedule=schedule)
+    return trainer.TrainConfig(task=name, ars=ars_config, max_steps=max_steps,
+                               schedule=schedule)
+
+
+def time_training(name: str, directions: int, iterations: int, episodes: int,
+                  max_steps: int, schedule: rollout.Schedule = rollout.Schedule()) -> dict:
+    config = train_config(name, directions, episodes, max_steps, schedule)
     program = trainer.trainer_for(config)
     state = program.initial_state(config.seed)
     compiled = program.compiled(state)
@@ -429,6 +454,39 @@ def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     print(training_table(rows, physics))
 
 
+def run_profile(args: argparse.Namespace) -> None:
+    """The full iteration of the first train task and direction count, then each variant."""
+    config = train_config(args.train_task[0], args.directions[0], args.train_episodes,
+                          args.train_max_steps)
+    rows = []
+    for stage in (None, *args.leave_out):
+        rows.append(profiling.time_variant(config, stage, args.train_iterations))
+        print(f"without {rows[-1]['left_out']}: {rows[-1]['iteration_s']:.3f} s per iteration, "
+              f"compile {rows[-1]['compile_s']:.1f} s", flush=True)
+        write_results(args.out, "profile", rows, profile_table(config, rows))
+    print(profile_table(config, rows))
+
+
+def profile_table(config: trainer.TrainConfig, rows: list[dict]) -> str:
+    full = rows[0]
+    cells = [["nothing (the full iteration)", f"{full['iteration_s']:.3f}",
+              count(full['computed_steps']), "", "", f"{full['compile_s']:.1f}"]]
+    explained = 0.0
+    for r in profiling.stage_shares(rows):
+        explained += r["share"]
+        cells.append([r["left_out"], f"{r['iteration_s']:.3f}",
+                      count(r['computed_steps']), f"{r['stage_s']:.3f}",
+                      f"{r['share']:.0%}", f"{r['compile_s']:.1f}"])
+    if len(rows) > 1:
+        cells.append(["(the rest: loop, selects, sums, TG, overlap)", "", "",
+                      f"{(1 - explained) * full['iteration_s']:.3f}", f"{1 - explained:.0%}", ""])
+    title = (f"{config.task}, {config.ars.directions} directions x 2 x {config.ars.episodes} "
+             f"episodes, HL {config.schedule.hl_period}, {config.max_steps} steps\n\n")
+    return title + markdown_table(["stage left out", "iteration (s)", "computed LL steps",
+                                   "stage's time per iteration (s)", "share of the iteration",
+                                   "compile (s)"], cells)
+
+
 def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     meta = {"part": part, "device": device_name(), "date": date.today().isoformat(),
@@ -450,7 +508,8 @@ def parse_setting(text: str) -> tuple[str, object]:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("part", nargs="+", choices=["physics", "worlds", "paper", "cpu", "train"])
+    parser.add_argument("part", nargs="+",
+                        choices=["physics", "worlds", "paper", "cpu", "train", "profile"])
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
@@ -475,11 +534,19 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="episodes per perturbation in the train part")
     parser.add_argument("--train-max-steps", type=int, default=trainer.TrainConfig().max_steps,
                         help="episode length in the train part")
+    parser.add_argument("--leave-out", nargs="+", default=list(profiling.STAGES),
+                        choices=list(profiling.STAGES), help="stages of the profile part")
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     args = parser.parse_args(argv)
     args.setting = dict(args.setting)
     if min(args.batch + args.worlds_batch) < 1 or args.steps < 1 or args.repeats < 1:
         parser.error("--batch, --worlds-batch, --steps and --repeats must be positive")
+    if min(args.directions) < 1 or args.calls < 1 or args.train_episodes < 1:
+        parser.error("--directions, --calls and --train-episodes must be positive")
+    if args.train_iterations < 0 or args.train_max_steps < 1:
+        parser.error("--train-iterations must be at least 0 and --train-max-steps at least 1")
+    if args.train_iterations == 0 and ({"train", "profile"} & set(args.part)):
+        parser.error("the train and profile parts need --train-iterations of at least 1")
     return args
 
 
@@ -495,6 +562,8 @@ def main(argv=None) -> None:
         run_cpu(args)
     if "train" in args.part:
         run_training(args, physics_rows)
+    if "profile" in args.part:
+        run_profile(args)
 
 
 if __name__ == "__main__":

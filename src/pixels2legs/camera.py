@@ -79,9 +79,14 @@ def depth_image(mx: mjx.Model, data: mjx.Data, site_id: int, config: CameraConfi
     """Normalized planar depth image (resolution, resolution) in [0, 1] for one robot."""
     directions = ray_directions(config)
     distance = ray_distances(mx, data, site_id, directions)
-    planar = distance * jnp.asarray(directions @ optical_axis(config))
+    return normalize(distance, config).reshape(config.resolution, config.resolution)
+
+
+def normalize(distance, config: CameraConfig):
+    """Ray distances (-1 where nothing was hit) as planar depth / max_range, in [0, 1]."""
+    planar = distance * jnp.asarray(ray_directions(config) @ optical_axis(config))
     depth = jnp.where(distance < 0.0, config.max_range, jnp.minimum(planar, config.max_range))
-    return (depth / config.max_range).reshape(config.resolution, config.resolution)
+    return jnp.clip(depth / config.max_range, 0.0, 1.0)
 
 
 def reference_depth(model: mujoco.MjModel, geom_pos, geom_quat, qpos, site_id: int,

@@ -3,7 +3,9 @@
 A run directory holds ``config.json`` (the resolved ``TrainConfig``), ``progress.csv`` (one row
 per iteration), ``tb/`` (TensorBoard) and ``checkpoints/<iteration>/`` written by orbax's
 ``CheckpointManager``, which writes each checkpoint to a temporary folder and renames it when
-complete: a killed run leaves its last whole checkpoint behind.
+complete: a killed run leaves its last whole checkpoint behind. A latest checkpoint that cannot
+be read all the same (a truncated file, a disk that filled up) is reported with a warning and the
+one before it is used; ``--resume`` then discards the damaged ones and retrains from there.
 
 A checkpoint holds the ARS state with the parameters as the policy's named pytree, so that a
 checkpoint of another policy shape is refused naming the layer that differs.
@@ -12,6 +14,7 @@ checkpoint of another policy shape is refused naming the layer that differs.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import jax
@@ -72,18 +75,45 @@ def save(mgr: ocp.CheckpointManager, state: ars.ARSState, unravel) -> None:
 
 
 def restore(run_dir: Path, iteration: int | None = None) -> dict:
-    """The raw checkpoint tree (numpy arrays) of ``iteration`` or the latest one."""
+    """The raw checkpoint tree (numpy arrays) of ``iteration``, or of the latest readable one."""
     mgr = manager(run_dir)
-    steps = mgr.all_steps()
+    steps = sorted(mgr.all_steps())
     if not steps:
         raise CheckpointError(f"{run_dir} holds no checkpoint yet")
-    if iteration is None:
-        iteration = max(steps)
-    if iteration not in steps:
-        raise CheckpointError(f"{run_dir} has no checkpoint {iteration}; it has "
-                              f"{', '.join(map(str, sorted(steps)))}")
-    tree = mgr.restore(iteration, args=ocp.args.StandardRestore())
-    return jax.tree.map(np.asarray, tree)
+    if iteration is not None:
+        if iteration not in steps:
+            raise CheckpointError(f"{run_dir} has no checkpoint {iteration}; it has "
+                                  f"{', '.join(map(str, steps))}")
+        return _restore_step(mgr, run_dir, iteration)
+    for step in reversed(steps):
+        try:
+            return _restore_step(mgr, run_dir, step)
+        except CheckpointError as error:
+            warnings.warn(f"{error}; using the checkpoint before it", stacklevel=2)
+    raise CheckpointError(f"{run_dir}: no checkpoint can be read; start a new run")
+
+
+def _restore_step(mgr: ocp.CheckpointManager, run_dir: Path, step: int) -> dict:
+    try:
+        tree = mgr.restore(step, args=ocp.args.StandardRestore())
+        tree = jax.tree.map(np.asarray, tree)
+        missing = {"params", "trainable", "obs", "obs_frozen", "key", "iteration"} - set(tree)
+    except Exception as error:  # orbax and tensorstore raise many kinds for a damaged file
+        raise CheckpointError(f"checkpoint {step} of {run_dir} is damaged "
+                              f"({type(error).__name__})") from None
+    if missing:
+        raise CheckpointError(f"checkpoint {step} of {run_dir} is damaged (no "
+                              f"{', '.join(sorted(missing))})")
+    return tree
+
+
+def discard_after(run_dir: Path, iteration: int) -> None:
+    """Delete the checkpoints after ``iteration`` (damaged ones a resume has passed over)."""
+    mgr = manager(run_dir)
+    for step in mgr.all_steps():
+        if step > iteration:
+            mgr.delete(step)
+    mgr.close()
 
 
 def check_params(saved, expected, what: str) -> None:

@@ -19,7 +19,7 @@ import jax
 import matplotlib
 import numpy as np
 
-from pixels2legs import ars, checkpoints, show
+from pixels2legs import ars, checkpoints, compile_cache, show
 from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
 from pixels2legs.world import Reason
 
@@ -61,6 +61,7 @@ def summarize(task_name: str, episodes) -> dict:
             "fall_rate": float(np.mean(reason == Reason.FELL)),
             "off_cliff_rate": float(np.mean(reason == Reason.OFF_CLIFF)),
             "collision_rate": float(np.mean(reason == Reason.COLLISION)),
+            "unstable_rate": float(np.mean(reason == Reason.UNSTABLE)),
             "mean_hl_decisions": float(np.mean(episodes.decisions))}
 
 
@@ -105,6 +106,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> None:
     args = parse_args(argv)
+    compile_cache.enable()
     try:
         evaluation = Evaluation(args.checkpoint)
     except ValueError as error:

@@ -95,8 +95,8 @@ def peak_device_bytes() -> int | None:
 def read_rows(path: Path) -> list[dict]:
     if not path.exists():
         return []
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
+    with path.open(newline="") as f:  # a row cut short by a kill is dropped
+        return [row for row in csv.DictReader(f) if None not in row.values()]
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:

@@ -76,7 +76,7 @@ class Task:
                        reward=self.reward(state.data, data, state.world),
                        done=reason != Reason.RUNNING, step=count,
                        metrics=self.metrics(data, state.world, reason))
-        return world.freeze_finished(state, new)
+        return world.freeze_finished(state, world.stop_unstable(state, new))
 
     def teleport(self, state: EnvState, qpos: jax.Array) -> EnvState:
         """The same episode with the robot moved to ``qpos`` at rest (tests, pictures)."""

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import jax
 
-from pixels2legs import ars, checkpoints, policy, progress, rollout, tasks
+from pixels2legs import ars, checkpoints, compile_cache, policy, progress, rollout, tasks
 from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
 
 
@@ -69,6 +69,30 @@ def parse_args(argv=None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+RESUME_KEEPS = {"resume", "iterations", "minutes"}  # what --resume may be given besides
+
+
+def check_args(args: argparse.Namespace) -> None:
+    """Refuse what the configs cannot see: bad numbers and options that do not go together."""
+    if args.minutes is not None and not args.minutes > 0:
+        raise ValueError(f"--minutes {args.minutes} must be a positive number of minutes")
+    if args.seed < 0:
+        raise ValueError(f"--seed {args.seed} must be zero or positive")
+    if args.resume is not None:
+        defaults = vars(parse_args([]))
+        extra = sorted(k for k, v in vars(args).items()
+                       if k not in RESUME_KEEPS and v != defaults[k])
+        if extra:
+            flags = ", ".join("--" + k.replace("_", "-") for k in extra)
+            raise ValueError(f"--resume continues a run with its own config; drop {flags} "
+                             "(only --iterations and --minutes may change)")
+    if args.hl_grid != TrainConfig().schedule.grid and args.hl_period != "variable":
+        raise ValueError(f"--hl-grid sets the variable period's grid; HL period "
+                         f"{args.hl_period} is fixed")
+    if args.ll_from is not None and args.policy == "cnn":
+        raise ValueError("--ll-from gives an LL to a hierarchical policy; the cnn policy has none")
+
+
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
     period = rollout.parse_period(args.hl_period)
     return TrainConfig(
@@ -90,6 +114,7 @@ def default_run_dir(config: TrainConfig) -> Path:
 
 def prepare(args: argparse.Namespace) -> Run:
     """Everything checked and loaded before anything compiles; ValueError on bad input."""
+    check_args(args)
     if args.resume is not None:
         return prepare_resume(args.resume, args.iterations)
     config = config_from_args(args)
@@ -117,6 +142,7 @@ def prepare_resume(run_dir: Path, iterations: int | None) -> Run:
         return Run(config, trainer, fresh_state(config, trainer), run_dir)
     tree = checkpoints.restore(run_dir)
     checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
+    checkpoints.discard_after(run_dir, int(tree["iteration"]))
     return Run(config, trainer, checkpoints.state_from_tree(tree, trainer.ravel), run_dir)
 
 
@@ -179,6 +205,7 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
 
 def main(argv=None) -> None:
     args = parse_args(argv)
+    compile_cache.enable()
     try:
         run = prepare(args)
     except ValueError as error:

@@ -44,8 +44,11 @@ class TrainConfig:
                              f"{', '.join(tasks.names())}")
         if not self.policy.hierarchical and self.schedule.hl_period == "variable":
             object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))  # its default
-        if self.max_steps < 1 or self.iterations < 0 or self.checkpoint_every < 1:
-            raise ValueError("max_steps and checkpoint_every must be positive, iterations >= 0")
+        for name, value, least in (("max steps", self.max_steps, 1),
+                                   ("iterations", self.iterations, 0),
+                                   ("checkpoint every", self.checkpoint_every, 1)):
+            if value < least:
+                raise ValueError(f"{name} {value} must be at least {least}")
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
 
@@ -85,13 +88,16 @@ def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> 
 
 
 class Trainer:
-    """Everything compiled for one ``TrainConfig.program``; use ``trainer_for(config)``."""
+    """Everything compiled for one ``TrainConfig.program``; use ``trainer_for(config)``.
 
-    def __init__(self, config: TrainConfig):
+    ``hierarchy_type`` swaps in another rollout (the profile's variants that leave a stage out).
+    """
+
+    def __init__(self, config: TrainConfig, hierarchy_type: type = rollout.Hierarchy):
         self.config = config
         self.task = make_task(config.task, config.policy, config.max_steps)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
-        self.hierarchy = rollout.Hierarchy(self.task, self.policy, config.schedule)
+        self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.template = self.policy.init(jax.random.key(0))
         _, self.unravel = ravel_pytree(self.template)
         self.mesh = Mesh(np.array(jax.devices()), ("population",))

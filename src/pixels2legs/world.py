@@ -25,6 +25,7 @@ V_CAP = 0.002  # m per step: 1 m/s at 500 Hz
 MAX_STEPS = 6000
 MIN_TRUNK_HEIGHT = 0.25  # m above the ground under the robot; lower is a loss of balance
 MAX_TILT = 0.8  # rad of roll or pitch; more is a loss of balance
+MAX_SPEED = 100.0  # |qvel| entries (m/s, rad/s) beyond which the physics has blown up
 
 
 class Reason(enum.IntEnum):
@@ -36,6 +37,7 @@ class Reason(enum.IntEnum):
     COLLISION = 3
     GOAL = 4
     TIME_LIMIT = 5
+    UNSTABLE = 6  # the physics produced a non-finite or exploding state
 
 
 @struct.dataclass
@@ -71,6 +73,21 @@ def capped(delta):
 def lost_balance(data, ground_height=0.0):
     tilt = jnp.max(jnp.abs(robot.roll_pitch(data)), axis=-1)
     return (data.qpos[..., 2] - ground_height < MIN_TRUNK_HEIGHT) | (tilt > MAX_TILT)
+
+
+def unstable(data: mjx.Data) -> jax.Array:
+    """Whether the physics blew up: a non-finite position or velocity, or an absurd speed."""
+    finite = jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
+    return ~finite | (jnp.max(jnp.abs(data.qvel)) > MAX_SPEED)
+
+
+def stop_unstable(old: EnvState, new: EnvState) -> EnvState:
+    """An episode whose physics blew up ends at the state before, earning nothing for the step
+    (so its return is what it earned until then: finite, and never poisoning an update)."""
+    stopped = old.replace(reward=jnp.zeros_like(old.reward), done=jnp.bool_(True), step=new.step,
+                          metrics=old.metrics.replace(reason=jnp.int32(Reason.UNSTABLE)))
+    blown = unstable(new.data)
+    return jax.tree.map(lambda a, b: jnp.where(blown, a, b), stopped, new)
 
 
 def first_reason(*conditions):

@@ -1,0 +1,106 @@
+"""The HL on real depth images: reading, cropping, binning and normalizing, and bad files."""
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+from PIL import Image
+
+from pixels2legs import camera, probe_hl
+
+CAMERA = camera.CameraConfig()
+
+
+def png_mm(path, depth_m):
+    Image.fromarray(np.round(depth_m * 1000).astype(np.uint16)).save(path)
+    return path
+
+
+def test_a_uniform_image_reads_as_its_depth_over_the_range():
+    image = probe_hl.prepare_depth(np.full((480, 640), 2.0), CAMERA)
+    assert image.shape == (16, 16) and np.allclose(image, 0.5)
+
+
+def test_missing_pixels_are_left_out_and_an_empty_cell_reads_as_nothing_seen():
+    depth = np.full((64, 64), 1.0)
+    depth[::2] = np.nan  # every other row missing: each cell still has valid pixels
+    depth[:, :4] = np.nan  # the first cell column has none
+    image = probe_hl.prepare_depth(depth, CAMERA)
+    assert np.allclose(image[:, 0], 1.0) and np.allclose(image[:, 1:], 0.25)
+
+
+def test_the_crop_spans_the_camera_view_given_the_image_field_of_view():
+    # A D435-like 87 deg wide 640x480 image: the 60 deg square is about 390 px.
+    view = probe_hl.crop_to_view(np.zeros((480, 640)), CAMERA, 87.0)
+    assert view.shape == (389, 389)  # 640 tan(30 deg) / tan(43.5 deg)
+    assert probe_hl.crop_to_view(np.zeros((480, 640)), CAMERA, None).shape == (480, 480)
+
+
+@settings(max_examples=60, deadline=None)
+@given(depth=hnp.arrays(np.float64, st.tuples(st.integers(1, 40), st.integers(1, 40)),
+                        elements=st.one_of(st.floats(0.0, 50.0), st.just(np.nan))),
+       fov=st.one_of(st.none(), st.floats(20.0, 160.0)))
+def test_any_depth_image_normalizes_into_zero_to_one(depth, fov):
+    if not np.any(np.isfinite(depth)):
+        with pytest.raises(probe_hl.ImageError, match="every pixel is missing"):
+            probe_hl.prepare_depth(depth, CAMERA, fov)
+        return
+    image = probe_hl.prepare_depth(depth, CAMERA, fov)
+    assert image.shape == (16, 16) and np.all(np.isfinite(image))
+    assert np.all((image >= 0.0) & (image <= 1.0))
+
+
+def test_probe_runs_the_trained_hl_on_png_and_npy_images(runs, tmp_path, capsys):
+    wall = np.where(np.arange(640) < 40, 0.0, 1.5)[None].repeat(480, 0)  # a missing strip
+    png = png_mm(tmp_path / "wall.png", wall)
+    npy = tmp_path / "far.npy"
+    far = np.full((90, 160), 3.0)
+    far[10:20] = np.nan
+    np.save(npy, far)
+    out = tmp_path / "probe.png"
+    result = probe_hl.main([str(runs["maze"]), str(png), str(npy), "--image-fov-deg", "87",
+                            "--task-input", "0", "0", "1", "0", "--out", str(out)])
+    printed = capsys.readouterr().out
+    assert "wall.png: command [" in printed and "far.npy: command [" in printed
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert result["command"].shape == (2, 2) and np.all(np.abs(result["command"]) <= 1)
+    assert set(result["duration_steps"]) <= {50}  # the maze run's fixed period
+    evaluation = probe_hl.Evaluation(runs["maze"])
+    image = probe_hl.prepare_depth(probe_hl.read_depth(npy), CAMERA)
+    norm = evaluation.normalizer
+    task_obs = (jnp.array([0.0, 0.0, 1.0, 0.0]) - norm.mean[:4]) / norm.std[:4]
+    direct = evaluation.trainer.policy.high(evaluation.params, jnp.asarray(image), task_obs)
+    np.testing.assert_allclose(result["command"][1], np.asarray(direct.command), atol=1e-6)
+
+
+def bad_files(tmp_path):
+    rgb = tmp_path / "rgb.png"
+    Image.fromarray(np.zeros((8, 8, 3), np.uint8)).save(rgb)
+    gray8 = tmp_path / "gray8.png"
+    Image.fromarray(np.zeros((8, 8), np.uint8)).save(gray8)
+    empty = png_mm(tmp_path / "empty.png", np.zeros((8, 8)))
+    stack = tmp_path / "stack.npy"
+    np.save(stack, np.ones((4, 4, 2)))
+    junk = tmp_path / "junk.png"
+    junk.write_bytes(b"not an image")
+    return {"missing.png": "no such file", "rgb.png": "3 channels (RGB)",
+            "gray8.png": "an 8-bit PNG cannot hold depth", "empty.png": "every pixel is missing",
+            "stack.npy": "has 2 channels", "junk.png": "not a readable image"}
+
+
+def test_bad_images_and_checkpoints_are_refused_in_one_line(runs, tmp_path):
+    for name, problem in bad_files(tmp_path).items():
+        with pytest.raises(SystemExit) as info:
+            probe_hl.main([str(runs["cliff"]), str(tmp_path / name)])
+        assert problem in str(info.value.code) and "\n" not in str(info.value.code), name
+    good = png_mm(tmp_path / "good.png", np.full((8, 8), 1.0))
+    for checkpoint, argv, problem in [
+        (runs["goal"], [], "holds a cnn policy; probe_hl reads a hierarchical"),
+        (runs["maze"], ["--task-input", "1"], "--task-input has 1 values; the maze task's"),
+        (tmp_path / "nowhere", [], "does not exist"),
+    ]:
+        with pytest.raises(SystemExit) as info:
+            probe_hl.main([str(checkpoint), str(good), *argv])
+        assert problem in str(info.value.code)
