@@ -80,7 +80,7 @@ def bad_files(tmp_path):
     Image.fromarray(np.zeros((8, 8, 3), np.uint8)).save(rgb)
     gray8 = tmp_path / "gray8.png"
     Image.fromarray(np.zeros((8, 8), np.uint8)).save(gray8)
-    empty = png_mm(tmp_path / "empty.png", np.zeros((8, 8)))
+    png_mm(tmp_path / "empty.png", np.zeros((8, 8)))
     stack = tmp_path / "stack.npy"
     np.save(stack, np.ones((4, 4, 2)))
     junk = tmp_path / "junk.png"

@@ -16,9 +16,10 @@ from pathlib import Path
 import jax
 import numpy as np
 import pytest
-
 from conftest import TINY, VARIANTS, train_cli
+
 from pixels2legs import bench, checkpoints, evaluate, profiling, progress, train, trainer
+
 
 def params_of(run_dir, iteration=None):
     return checkpoints.restore(Path(run_dir), iteration)["params"]
@@ -183,7 +184,8 @@ def test_every_profile_variant_traces_the_training_iteration(stage):
     config = bench.train_config("goal", 2, 1, 100)
     program = trainer.Trainer(config, profiling.VARIANTS[stage])
     state, log = jax.eval_shape(program.iteration, program.initial_state(0))
-    assert log.computed_steps.shape == () and state.theta.shape == program.ravel(program.template).shape
+    assert log.computed_steps.shape == ()
+    assert state.theta.shape == program.ravel(program.template).shape
 
 
 def test_stage_shares_split_the_iteration_by_the_variants():

@@ -48,8 +48,8 @@ import numpy as np
 from mujoco import mjx
 from mujoco import rollout as mj_rollout
 
-from pixels2legs import (ars, camera, pmtg, policy, profiling, progress, robot, rollout, sim, tasks,
-                        trainer)
+from pixels2legs import ars, camera, pmtg, policy, profiling, progress, robot, rollout, sim
+from pixels2legs import tasks, trainer
 
 TROT = pmtg.make_params(**pmtg.NOMINAL)
 

@@ -3,6 +3,7 @@ of the same shape (another seed, a resumed run, an evaluation), skipping its com
 
 ``enable()`` points JAX at ``$PIXELS2LEGS_COMPILE_CACHE`` or ``~/.cache/pixels2legs/xla`` unless
 ``JAX_COMPILATION_CACHE_DIR`` is already set; ``PIXELS2LEGS_COMPILE_CACHE=off`` disables it.
+It is not capped (a training program takes a few MB): delete the folder to clear it.
 The training and evaluation CLIs enable it; the benchmarks do not, since they time compiles.
 """
 
