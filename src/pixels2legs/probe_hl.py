@@ -31,13 +31,11 @@ import jax.numpy as jnp
 import matplotlib
 import numpy as np
 
-from pixels2legs import camera, compile_cache, rollout
+from pixels2legs import camera, compile_cache
 from pixels2legs.evaluate import Evaluation
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-LL_STEP_S = 0.002  # 500 Hz
 
 
 class ImageError(ValueError):
@@ -127,10 +125,9 @@ def probe(evaluation: Evaluation, images: np.ndarray, task_input=None) -> dict:
     task_obs = (raw - norm.mean[:dim]) / norm.std[:dim]
     high = jax.jit(jax.vmap(lambda image: trainer.policy.high(evaluation.params, image, task_obs)))
     out = high(jnp.asarray(images))
-    grid = trainer.config.schedule.grid if trainer.config.schedule.variable else None
-    steps = (rollout.duration_steps(out.duration, grid) if grid
-             else jnp.full(len(images), trainer.config.schedule.block))
-    return {"command": np.asarray(out.command), "duration_steps": np.asarray(steps)}
+    steps = np.asarray(trainer.hierarchy.duration(out))
+    return {"command": np.asarray(out.command), "duration_steps": steps,
+            "duration_s": steps * trainer.hierarchy.dt}
 
 
 def draw(paths: list[Path], originals: list[np.ndarray], images: np.ndarray, result: dict,
@@ -150,7 +147,7 @@ def draw(paths: list[Path], originals: list[np.ndarray], images: np.ndarray, res
         right.set(ylim=(-1.05, 1.05), xticks=range(len(command)),
                   xlabel="latent command dimension",
                   title=f"duration {int(result['duration_steps'][i])} LL steps "
-                        f"({result['duration_steps'][i] * LL_STEP_S:.2f} s)")
+                        f"({result['duration_s'][i]:.2f} s)")
         right.axhline(0.0, color="grey", lw=0.8)
         for axis in (left, middle):
             axis.set(xticks=[], yticks=[])
@@ -206,7 +203,7 @@ def main(argv=None) -> dict:
         command = ", ".join(f"{c:+.3f}" for c in result["command"][i])
         steps = int(result["duration_steps"][i])
         print(f"{path}: command [{command}], duration {steps} LL steps "
-              f"({steps * LL_STEP_S:.2f} s)")
+              f"({result['duration_s'][i]:.2f} s)")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     draw(args.images, originals, images, result, args.out)
     print(f"wrote {args.out}")

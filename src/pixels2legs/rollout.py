@@ -152,14 +152,17 @@ class Hierarchy:
         ctrl, tg = ll_control(walker.tg, self.policy.low(params, walker.command, ll_obs), self.dt)
         return ctrl, tg, raw
 
+    def duration(self, out: policy.HighOutput) -> jax.Array:
+        """LL steps until the HL decides again after ``out``: its own choice, or the period."""
+        if self.schedule.variable:
+            return duration_steps(out.duration, self.schedule.grid)
+        return jnp.full(jnp.shape(out.duration), self.schedule.block, jnp.int32)
+
     def decide(self, params, norm: ars.Normalizer, walker: Walker) -> tuple[Walker, jax.Array]:
         """The HL pass at a block start; returns the walker and whether it took a decision."""
         out = self.think(params, norm, walker)
         due = (walker.until_hl <= 0) & ~walker.env.done
-        if self.schedule.variable:
-            duration = duration_steps(out.duration, self.schedule.grid)
-        else:
-            duration = jnp.int32(self.schedule.block)
+        duration = self.duration(out)
         walker = walker.replace(command=jnp.where(due, out.command, walker.command),
                                 until_hl=jnp.where(due, duration, walker.until_hl),
                                 decisions=walker.decisions + due)
