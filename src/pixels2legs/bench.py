@@ -361,7 +361,7 @@ def run_cpu(args: argparse.Namespace) -> None:
     print(cpu_table(rows))
 
 
-def plot_scaling(rows: list[dict], physics: dict, path: Path) -> None:
+def plot_scaling(rows: list[dict], physics: dict, path: Path, title: str | None = None) -> None:
     """Training steps/s (computed and lived) and bare physics against the batch."""
     import matplotlib
 
@@ -380,7 +380,7 @@ def plot_scaling(rows: list[dict], physics: dict, path: Path) -> None:
     axis.plot([b for b, _ in bare], [r["env_steps_per_s"] for _, r in bare], "k^:",
               label="bare mjx.step")
     axis.set(xscale="log", yscale="log", xlabel="envs per iteration (batch)",
-             ylabel="env steps per second", title=f"{device_name()}, {date.today()}")
+             ylabel="env steps per second", title=title or f"{device_name()}, {date.today()}")
     axis.grid(alpha=0.3, which="both")
     axis.legend()
     fig.savefig(path, dpi=90)
