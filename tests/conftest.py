@@ -1,13 +1,18 @@
 """Shared, compiled-once fixtures: MJX compiles slowly on a CPU, so every physics test reuses
 one model and one rollout program (``sim.rollout_jit`` at 1500 steps). The session also shares
-one persistent compilation cache, so a program rebuilt in another test or in a CLI subprocess
-loads instead of compiling again."""
+one persistent compilation cache, so a program rebuilt in another test, in a CLI subprocess or
+in a notebook's kernel loads instead of compiling again; the notebooks run last for that."""
 
 import os
 import tempfile
 
 os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", tempfile.mkdtemp(prefix="pixels2legs-xla-"))
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
+# The tests' programs are compiled with LLVM's optimizations off, which takes a third less time
+# on a CPU; the programs and code paths are the same, only their machine code is slower.
+FAST_COMPILE = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
@@ -66,3 +71,8 @@ def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
     return {name: train_cli(root / name, "--task", name, *extra)
             for name, extra in VARIANTS.items()}
+
+
+def pytest_collection_modifyitems(items):
+    """The notebooks last: their kernels then load the programs the other tests compiled."""
+    items.sort(key=lambda item: "test_notebooks.py" in item.nodeid)

@@ -133,7 +133,8 @@ def test_bad_input_gives_one_line_errors_before_compiling(runs, tmp_path):
 
 def test_two_devices_give_the_result_of_one(runs, tmp_path):
     run_dir = tmp_path / "two"
-    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2",
+    env = dict(os.environ, XLA_FLAGS=os.environ.get("XLA_FLAGS", "")
+               + " --xla_force_host_platform_device_count=2",
                JAX_PLATFORMS="cpu")
     done = subprocess.run([sys.executable, "-m", "pixels2legs.train", "--task", "cliff",
                            "--run-dir", str(run_dir), *TINY], env=env, capture_output=True,

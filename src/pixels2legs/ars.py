@@ -47,6 +47,18 @@ class ARSConfig:
         """Perturbed policies per iteration (both signs)."""
         return 2 * self.directions
 
+    @property
+    def rates(self) -> Rates:
+        return Rates(step_size=jnp.float32(self.step_size), noise=jnp.float32(self.noise))
+
+
+@struct.dataclass
+class Rates:
+    """The ARS numbers that shape no array: one sweep program vmaps them over its members."""
+
+    step_size: jax.Array  # alpha
+    noise: jax.Array  # nu
+
 
 @struct.dataclass
 class RunningStats:
@@ -124,18 +136,21 @@ def observe(state: ARSState, sums: ObservationSums) -> ARSState:
     return state.replace(obs=obs)
 
 
-def ask(config: ARSConfig, state: ARSState):
-    """(population (2N, P), directions (N, P), state with the key advanced)."""
+def ask(config: ARSConfig, state: ARSState, rates: Rates | None = None):
+    """(population (2N, P), directions (N, P), state with the key advanced); ``rates``
+    (default: the config's) gives the noise."""
+    noise = (config.rates if rates is None else rates).noise
     key, k_directions = jax.random.split(state.key)
     shape = (config.directions, state.theta.shape[0])
     deltas = jax.random.normal(k_directions, shape) * state.trainable
-    population = jnp.concatenate([state.theta + config.noise * deltas,
-                                  state.theta - config.noise * deltas])
+    population = jnp.concatenate([state.theta + noise * deltas, state.theta - noise * deltas])
     return population, deltas, state.replace(key=key)
 
 
-def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Array) -> ARSState:
-    """The V2-t step from the population's returns (2N,), in ``ask``'s row order.
+def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Array,
+         rates: Rates | None = None) -> ARSState:
+    """The V2-t step from the population's returns (2N,), in ``ask``'s row order; ``rates``
+    (default: the config's) gives the step size.
 
     A non-finite return (which the rollout never produces: an unstable episode ends with what
     it earned) counts as the population's worst finite one, so it cannot poison the step."""
@@ -146,6 +161,7 @@ def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Arr
     _, top = jax.lax.top_k(jnp.maximum(plus, minus), config.top)
     sigma = jnp.std(jnp.concatenate([plus[top], minus[top]]))
     weights = (plus[top] - minus[top]) / jnp.maximum(sigma, 1e-8)
-    step = config.step_size / config.top * (weights @ deltas[top])
+    step_size = (config.rates if rates is None else rates).step_size
+    step = step_size / config.top * (weights @ deltas[top])
     theta = jnp.where(state.trainable, state.theta + step, state.theta)
     return state.replace(theta=theta, iteration=state.iteration + 1)

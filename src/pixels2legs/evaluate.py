@@ -35,6 +35,7 @@ class Evaluation:
 
     def __init__(self, checkpoint: str | Path):
         run_dir, iteration = checkpoints.run_dir_of(checkpoint)
+        self.run_dir = run_dir
         self.config = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
         self.trainer: Trainer = trainer_for(self.config)
         tree = checkpoints.restore(run_dir, iteration)

@@ -147,10 +147,15 @@ class Hierarchy:
 
     def act(self, params, norm: ars.Normalizer, walker: Walker):
         """One LL step without the physics: (motor targets, advanced TG, raw observation)."""
-        raw = self.observe(walker)
-        ll_obs = norm(raw)[self.task.task_obs_dim:]
-        ctrl, tg = ll_control(walker.tg, self.policy.low(params, walker.command, ll_obs), self.dt)
-        return ctrl, tg, raw
+        ctrl, tg = self.low_level(params, norm, walker.env.data, walker.tg, walker.command)
+        return ctrl, tg, self.observe(walker)
+
+    def low_level(self, params, norm: ars.Normalizer, data, tg: pmtg.PMTGState, command):
+        """(motor targets, advanced TG) of the LL following ``command`` from ``data``; the LL
+        reads no task input, so any MJX data of the robot will do (flat ground included)."""
+        raw = jnp.concatenate([robot.ll_observation(data), pmtg.observation(tg)])
+        ll_norm = jax.tree.map(lambda x: x[self.task.task_obs_dim:], norm)
+        return ll_control(tg, self.policy.low(params, command, ll_norm(raw)), self.dt)
 
     def duration(self, out: policy.HighOutput) -> jax.Array:
         """LL steps until the HL decides again after ``out``: its own choice, or the period."""

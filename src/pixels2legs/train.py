@@ -3,6 +3,7 @@
     python -m pixels2legs.train --task cliff --policy hrl --hl-period variable --iterations 200
     python -m pixels2legs.train --resume runs/cliff-hrl-seed0-20261213-120000
     python -m pixels2legs.train --task maze --ll-from runs/goal-hrl-.../checkpoints/200
+    python -m pixels2legs.train --config sweeps/cliff/best.json --iterations 400
 
 A run directory (``--run-dir``, default ``runs/<task>-<policy>-seed<N>-<time>``) receives the
 resolved config (``config.json``), one CSV row and TensorBoard scalars per iteration, orbax
@@ -37,36 +38,74 @@ class Run:
 
 
 def parse_args(argv=None) -> argparse.Namespace:
-    d, a = TrainConfig(), ars.ARSConfig()
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.train", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--task", default=d.task, help=f"one of {', '.join(tasks.names())}")
-    parser.add_argument("--policy", default=d.policy.kind, help=", ".join(policy.KINDS))
-    parser.add_argument("--hl-period", default="variable",
-                        help="variable or a fixed period of 1, 50, 150 or 300 LL steps "
-                             "(the cnn policy: 1)")
-    parser.add_argument("--hl-grid", type=int, default=d.schedule.grid,
-                        help="LL steps between HL passes of the variable period")
-    parser.add_argument("--latent-dim", type=int, default=d.policy.latent_dim, help="1, 2, 4, 8")
-    parser.add_argument("--seed", type=int, default=d.seed)
-    parser.add_argument("--iterations", type=int, default=None,
-                        help=f"ARS iterations (default {d.iterations})")
-    parser.add_argument("--max-steps", type=int, default=d.max_steps, help="LL steps per episode")
-    parser.add_argument("--directions", type=int, default=a.directions, help="ARS N")
-    parser.add_argument("--top", type=int, default=a.top, help="ARS b, directions kept")
-    parser.add_argument("--step-size", type=float, default=a.step_size, help="ARS alpha")
-    parser.add_argument("--noise", type=float, default=a.noise, help="ARS nu")
-    parser.add_argument("--episodes", type=int, default=a.episodes, help="per perturbation")
-    parser.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every)
+    add_config_options(parser)
     parser.add_argument("--minutes", type=float, default=None,
                         help="stop (with a checkpoint) after the iteration that passes this "
                              "wall-clock budget; --resume continues")
     parser.add_argument("--run-dir", type=Path, default=None)
     parser.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR")
-    parser.add_argument("--ll-from", default=None, metavar="CHECKPOINT",
-                        help="load this run's (or checkpoint's) LL and freeze it")
-    parser.add_argument("--finetune-ll", action="store_true", help="train the loaded LL too")
-    return parser.parse_args(argv)
+    return parse_with_config(parser, argv)
+
+
+def add_config_options(parser: argparse.ArgumentParser, leave_out=()) -> None:
+    """The options that make up a ``TrainConfig`` (but those in ``leave_out``), and --config."""
+    d, a = TrainConfig(), ars.ARSConfig()
+    options = [
+        ("--task", dict(default=d.task, help=f"one of {', '.join(tasks.names())}")),
+        ("--policy", dict(default=d.policy.kind, help=", ".join(policy.KINDS))),
+        ("--hl-period", dict(default="variable", help="variable or a fixed period of 1, 50, "
+                             "150 or 300 LL steps (the cnn policy: 1)")),
+        ("--hl-grid", dict(type=int, default=d.schedule.grid,
+                           help="LL steps between HL passes of the variable period")),
+        ("--latent-dim", dict(type=int, default=d.policy.latent_dim, help="1, 2, 4, 8")),
+        ("--seed", dict(type=int, default=d.seed)),
+        ("--iterations", dict(type=int, default=None,
+                              help=f"ARS iterations (default {d.iterations})")),
+        ("--max-steps", dict(type=int, default=d.max_steps, help="LL steps per episode")),
+        ("--directions", dict(type=int, default=a.directions, help="ARS N")),
+        ("--top", dict(type=int, default=a.top, help="ARS b, directions kept")),
+        ("--step-size", dict(type=float, default=a.step_size, help="ARS alpha")),
+        ("--noise", dict(type=float, default=a.noise, help="ARS nu")),
+        ("--episodes", dict(type=int, default=a.episodes, help="per perturbation")),
+        ("--checkpoint-every", dict(type=int, default=d.checkpoint_every)),
+        ("--ll-from", dict(default=None, metavar="CHECKPOINT",
+                           help="load this run's (or checkpoint's) LL and freeze it")),
+        ("--finetune-ll", dict(action="store_true", help="train the loaded LL too")),
+        ("--config", dict(type=Path, default=None, metavar="FILE",
+                          help="a config.json (a run's, or a sweep's best.json) giving the "
+                               "defaults; the flags given override it"))]
+    for flag, kwargs in options:
+        if flag[2:].replace("-", "_") not in leave_out:
+            parser.add_argument(flag, **kwargs)
+
+
+def parse_with_config(parser: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
+    """Parse ``argv``; with ``--config FILE``, that config gives the defaults flags override."""
+    args = parser.parse_args(argv)
+    if args.config is not None:
+        try:
+            config = TrainConfig.from_dict(json.loads(args.config.read_text()))
+        except (OSError, ValueError, TypeError, KeyError) as error:
+            sys.exit(f"{parser.prog.split()[-1]}: error: --config {args.config} is not a "
+                     f"pixels2legs train config ({type(error).__name__}: {error})")
+        parser.set_defaults(**flags_of(config))
+        args = parser.parse_args(argv)
+    return args
+
+
+def flags_of(config: TrainConfig) -> dict:
+    """``config`` as the values of the command line's options."""
+    a = config.ars
+    return {"task": config.task, "policy": config.policy.kind,
+            "hl_period": str(config.schedule.hl_period), "hl_grid": config.schedule.grid,
+            "latent_dim": config.policy.latent_dim, "seed": config.seed,
+            "iterations": config.iterations, "max_steps": config.max_steps,
+            "directions": a.directions, "top": a.top, "step_size": a.step_size,
+            "noise": a.noise, "episodes": a.episodes,
+            "checkpoint_every": config.checkpoint_every, "ll_from": config.ll_from,
+            "finetune_ll": config.finetune_ll}
 
 
 RESUME_KEEPS = {"resume", "iterations", "minutes"}  # what --resume may be given besides
@@ -86,6 +125,11 @@ def check_args(args: argparse.Namespace) -> None:
             flags = ", ".join("--" + k.replace("_", "-") for k in extra)
             raise ValueError(f"--resume continues a run with its own config; drop {flags} "
                              "(only --iterations and --minutes may change)")
+    check_config_args(args)
+
+
+def check_config_args(args: argparse.Namespace) -> None:
+    """Refuse config options that do not go together (shared with the sweep's command line)."""
     if args.hl_grid != TrainConfig().schedule.grid and args.hl_period != "variable":
         raise ValueError(f"--hl-grid sets the variable period's grid; HL period "
                          f"{args.hl_period} is fixed")

@@ -144,14 +144,18 @@ class Trainer:
             x, NamedSharding(self.mesh, PartitionSpec("population")))
 
     def _iteration(self, state: ars.ARSState):
+        return self.step(state, self.config.ars.rates)
+
+    def step(self, state: ars.ARSState, rates: ars.Rates):
+        """One ARS iteration with ``rates`` in place of the config's step size and noise."""
         cfg = self.config.ars
         k_worlds = jax.random.fold_in(state.key, 1)
-        population, deltas, state = ars.ask(cfg, state)
+        population, deltas, state = ars.ask(cfg, state, rates)
         worlds = jax.random.split(k_worlds, (cfg.directions, cfg.episodes))
         keys = self.shard(jnp.concatenate([worlds, worlds]))  # + and - twins share worlds
         params = jax.vmap(self.unravel)(self.shard(population))
         episodes = self.hierarchy.run(params, ars.normalizer(state.obs), keys)
-        state = ars.tell(cfg, state, deltas, jnp.mean(episodes.returns, axis=1))
+        state = ars.tell(cfg, state, deltas, jnp.mean(episodes.returns, axis=1), rates)
         state = ars.observe(state, episodes.sums)
         return state, iteration_log(episodes, self.config.schedule.block)
 

@@ -1,0 +1,141 @@
+"""Sweeps: members trained as one vmapped program are the runs ``train`` would make, each member
+is a run directory, the best config goes back into ``train``, resume, the GP search and bad
+input. One tiny sweep program (4 members) serves every test."""
+
+import json
+
+import jax
+import numpy as np
+import pytest
+from conftest import TINY
+
+from pixels2legs import checkpoints, members, search, sweep, train
+from pixels2legs.trainer import TrainConfig
+
+GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
+
+
+def sweep_cli(out, *extra):
+    sweep.main(["--task", "cliff", *TINY, *GRID, "--out", str(out), *extra])
+    return out
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    return sweep_cli(tmp_path_factory.mktemp("sweep") / "cliff")
+
+
+def member_dir(out, seed, step_size):
+    return out / members.MEMBERS_DIR / f"seed{seed}-step{step_size:g}-noise0.02"
+
+
+def theta(run_dir, iteration=None):
+    tree = checkpoints.restore(run_dir, iteration)
+    return np.concatenate([np.ravel(x) for x in jax.tree.leaves(tree["params"])])
+
+
+def test_every_member_is_a_run_directory(swept):
+    rows = (swept / members.RESULTS_FILE).read_text().splitlines()
+    assert len(rows) == 1 + 4
+    for seed in (0, 1):
+        for step_size in (0.02, 0.04):
+            run_dir = member_dir(swept, seed, step_size)
+            config = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
+            assert (config.seed, config.ars.step_size, config.ars.noise) == (seed, step_size, 0.02)
+            assert [int(r) for r in _column(run_dir, "iteration")] == [1, 2]
+            assert checkpoints.manager(run_dir).latest_step() == 2
+    assert (swept / "sweep.png").stat().st_size > 10_000
+    assert (swept / "results.md").read_text().count("\n") == 2 + 2
+
+
+def _column(run_dir, name):
+    lines = (run_dir / "progress.csv").read_text().splitlines()
+    index = lines[0].split(",").index(name)
+    return [line.split(",")[index] for line in lines[1:]]
+
+
+def test_a_member_trains_like_its_own_run(swept, runs):
+    """runs["cliff"] is train's tiny run of seed 0 at step size and noise 0.02."""
+    np.testing.assert_allclose(theta(member_dir(swept, 0, 0.02)), theta(runs["cliff"]),
+                               atol=1e-5)
+
+
+def test_same_seed_members_start_alike_and_part(swept):
+    slow, fast = member_dir(swept, 0, 0.02), member_dir(swept, 0, 0.04)
+    np.testing.assert_array_equal(theta(slow, 0), theta(fast, 0))
+    assert not np.array_equal(theta(slow, 2), theta(fast, 2))
+    assert not np.array_equal(theta(slow, 0), theta(member_dir(swept, 1, 0.02), 0))
+
+
+def test_best_config_goes_back_into_train(swept):
+    best = json.loads((swept / members.BEST_FILE).read_text())
+    rows = [r.split(",") for r in (swept / members.RESULTS_FILE).read_text().splitlines()]
+    fields, rows = rows[0], rows[1:]
+    mean = {}
+    for row in rows:
+        r = dict(zip(fields, row))
+        mean.setdefault(float(r["step_size"]), []).append(float(r["mean_return"]))
+    assert best["ars"]["step_size"] == max(mean, key=lambda k: np.mean(mean[k]))
+    args = train.parse_args(["--config", str(swept / members.BEST_FILE), "--iterations", "7"])
+    config = train.config_from_args(args)
+    assert config.to_dict() == {**best, "iterations": 7}
+
+
+def test_killed_sweep_resumes_to_the_same_members(swept, tmp_path):
+    out = sweep_cli(tmp_path / "cut", "--minutes", "0.0001")
+    assert checkpoints.manager(member_dir(out, 1, 0.04)).latest_step() == 1
+    assert not (out / members.RESULTS_FILE).exists()
+    sweep.main(["--resume", str(out), "--quiet"])
+    for seed, step_size in ((0, 0.02), (1, 0.04)):
+        np.testing.assert_array_equal(theta(member_dir(out, seed, step_size)),
+                                      theta(member_dir(swept, seed, step_size)))
+    assert [int(r) for r in _column(member_dir(out, 1, 0.04), "iteration")] == [1, 2]
+
+
+def test_search_runs_trials_and_keeps_the_best(tmp_path):
+    """The GP proposes within a space of one shape, so every trial reuses the sweep program."""
+    out = sweep_cli(tmp_path / "search", "--search", "2", "--directions-range", "2", "2",
+                    "--top-range", "0.5", "0.5")
+    trials = [json.loads((out / f"trial-{t:02d}" / search.TRIAL_FILE).read_text())
+              for t in range(2)]
+    assert all(t["directions"] == 2 and t["top"] == 1 for t in trials)
+    lines = (out / "search.csv").read_text().splitlines()
+    assert len(lines) == 3
+    best = max(trials, key=lambda t: t["score"])
+    assert json.loads((out / members.BEST_FILE).read_text()) == best["best"]
+    assert (out / "search.png").exists()
+
+
+def test_values_and_geometric_ranges():
+    assert members.parse_values(["0.01", "0.04"], float) == (0.01, 0.04)
+    np.testing.assert_allclose(members.parse_values(["0.01:0.04:3"], float), [0.01, 0.02, 0.04])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--step-size", "0.04:0.01:3"], "empty sweep range: 0.04:0.01:3"),
+    (["--noise", "0.01:0.02:0"], "empty sweep range"),
+    (["--seeds", "1", "1"], "--seeds repeats a value"),
+    (["--step-size", "0"], "must be positive and finite"),
+    (["--search", "2", "--directions-range", "64", "8"], "empty search range"),
+    (["--top-range", "0.5", "1"], "add --search TRIALS"),
+    (["--eval-episodes", "0"], "--eval-episodes must be at least 1"),
+    (["--task", "moon"], "unknown task 'moon'"),
+    (["--resume", "nowhere"], "nowhere is not a sweep directory"),
+    (["--resume", "nowhere", "--task", "maze"], "drop --task"),
+])
+def test_bad_sweep_options_are_one_line(argv, message, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        sweep.main([*argv, "--out", str(tmp_path / "x")] if "--resume" not in argv else argv)
+    text = str(exit_.value.code)
+    assert text.startswith("pixels2legs.sweep: error: ") and message in text
+    assert "\n" not in text
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_bad_config_file_is_one_line(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"task": "cliff", "oops": 1}')
+    with pytest.raises(SystemExit) as exit_:
+        train.parse_args(["--config", str(bad)])
+    assert str(exit_.value.code).startswith("pixels2legs.train: error: --config")
+    assert "\n" not in str(exit_.value.code)
