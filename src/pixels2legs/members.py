@@ -103,9 +103,6 @@ class Members:
         return ars.Rates(step_size=jnp.array([c.ars.step_size for c in self.configs], jnp.float32),
                          noise=jnp.array([c.ars.noise for c in self.configs], jnp.float32))
 
-    def state(self, i: int) -> ars.ARSState:
-        return jax.tree.map(lambda x: x[i], self.states)
-
 
 def stack(states: list[ars.ARSState]) -> ars.ARSState:
     return jax.tree.map(lambda *xs: jnp.stack(xs), *states)
@@ -167,8 +164,16 @@ def score_program(trainer: Trainer, episodes: int, seed: int):
     return jax.jit(jax.vmap(one))
 
 
-def member_log(logs, i: int):
-    return jax.tree.map(lambda x: x[i], logs)
+def member(stacked, i: int):
+    """Member ``i``'s slice of a stacked pytree (states, iteration logs, episodes)."""
+    return jax.tree.map(lambda x: x[i], stacked)
+
+
+def save_members(managers, states: ars.ARSState, unravel, first: bool = False) -> None:
+    """A checkpoint of every member (with ``first``, only of those that have none yet)."""
+    for i, mgr in enumerate(managers):
+        if not (first and mgr.all_steps()):
+            checkpoints.save(mgr, member(states, i), unravel)
 
 
 def train_members(members: Members, iterations: int, minutes: float | None = None,
@@ -178,9 +183,7 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
     start = int(members.states.iteration[0])
     managers = [checkpoints.manager(d) for d in members.run_dirs]
     if start == 0:
-        for i, mgr in enumerate(managers):
-            if not mgr.all_steps():
-                checkpoints.save(mgr, members.state(i), trainer.unravel)
+        save_members(managers, members.states, trainer.unravel, first=True)
     program, compile_s = sweep_program(trainer, members.states, members.rates)
     logs = [progress.ProgressLog(d, start, iterations, trainer.envs, quiet=True)
             for d in members.run_dirs]
@@ -196,11 +199,10 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
         stats, iteration = jax.device_get(stats), int(states.iteration[0])
         seconds = time.perf_counter() - tick
         for i, log in enumerate(logs):
-            log.record(iteration, member_log(stats, i), seconds)
+            log.record(iteration, member(stats, i), seconds)
         out_of_time = deadline is not None and time.perf_counter() > deadline
         if iteration % every == 0 or iteration == iterations or out_of_time:
-            for i, mgr in enumerate(managers):
-                checkpoints.save(mgr, jax.tree.map(lambda x, i=i: x[i], states), trainer.unravel)
+            save_members(managers, states, trainer.unravel)
         bar.set_postfix_str(f"return {np.mean(stats.mean_return):.3f} (best member "
                             f"{np.max(stats.mean_return):.3f}) "
                             f"{np.sum(stats.env_steps) / seconds / 1e6:.2f} M steps/s",
@@ -221,7 +223,7 @@ def score_members(members: Members, episodes: int, seed: int = evaluate.EVALUATI
     program = score_program(members.trainer, episodes, seed)
     results = jax.device_get(program(members.states.theta, members.states.obs))
     task = members.configs[0].task
-    return [evaluate.summarize(task, member_log(results, i)) for i in range(len(members.configs))]
+    return [evaluate.summarize(task, member(results, i)) for i in range(len(members.configs))]
 
 
 @dataclasses.dataclass(frozen=True)

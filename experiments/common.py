@@ -1,0 +1,161 @@
+"""What the experiment scripts share: where results go, seeds trained together as one sweep
+(``python -m pixels2legs.sweep``), curves with their spread over seeds, and the record of the
+card, date and command of every result.
+
+Every script takes ``--small`` (a tiny config that runs on a CPU in minutes, to check the
+script; its runs and results go to ``experiments/work/small/`` and mean nothing) and
+``--minutes`` (the wall-clock cap of each training run).
+Run directories go to ``experiments/work/`` (not committed); the small CSV, JSON and PNG files
+the report cites go to ``experiments/results/<name>/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import json
+import shlex
+import sys
+from pathlib import Path
+
+import jax
+import matplotlib
+
+from pixels2legs import checkpoints, compile_cache, figures, progress, sweep
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent
+SEEDS = ("0", "1", "2")
+# The experiments' population: 256 directions (top 128) x 3 episodes per seed; three seeds in
+# one program are 4608 envs, which leaves time for tens of iterations in ten minutes.
+BUDGET = ["--directions", "256", "--top", "128", "--episodes", "3"]
+SMALL_POPULATION = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100"]
+SMALL = [*SMALL_POPULATION, "--iterations", "2", "--checkpoint-every", "1"]
+
+
+def parser(description: str) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--small", action="store_true", help="a tiny CPU config that checks the script")
+    p.add_argument("--minutes", type=float, default=10.0, help="cap of each training run")
+    p.add_argument("--iterations", type=int, default=200, help="iterations of each run, at most")
+    return p
+
+
+class Experiment:
+    """One figure's runs and results: ``work`` holds run directories, ``results`` the files."""
+
+    def __init__(self, name: str, args: argparse.Namespace):
+        compile_cache.enable()
+        self.name, self.args = name, args
+        self.work = ROOT / "work" / ("small" if args.small else "") / name
+        # --small checks a script; its numbers stay out of the committed results
+        self.results = self.work / "results" if args.small else ROOT / "results" / name
+        self.results.mkdir(parents=True, exist_ok=True)
+        self.commands: list[str] = []
+
+    def solve_run(self, task: str) -> Path:
+        """The run of ``solve.py`` on ``task`` (the trained policies the later scripts use)."""
+        return self.work.parent / "solve" / task
+
+    @property
+    def config(self) -> list[str]:
+        if self.args.small:
+            return SMALL
+        return [*BUDGET, "--iterations", str(self.args.iterations)]
+
+    def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
+        """Train ``seeds`` of one setting together (one sweep); their run directories."""
+        out = self.work / label
+        argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
+                "4" if self.args.small else "256", "--out", str(out), "--quiet"]
+        if not self.args.small:
+            argv += ["--minutes", str(self.args.minutes)]
+        if (out / sweep.SWEEP_FILE).exists():
+            argv = ["--resume", str(out), "--quiet"]
+        self.run_sweep(argv)
+        if not (out / "results.csv").exists():  # --minutes ran out: score where it stopped
+            reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))
+            self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
+        return members_of(out)
+
+    def run_sweep(self, argv: list[str]) -> None:
+        self.commands.append("python -m pixels2legs.sweep " + shlex.join(argv))
+        sweep.main(argv)
+
+    def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
+        """Three seeds of every setting (label: sweep options), their curves in ``file``.png
+        and .csv, and each setting's evaluation summary."""
+        groups = {label: self.seeds(f"{file}-{slug(label)}", options)
+                  for label, options in settings.items()}
+        self.curves(file, groups, title)
+        return {label: summary(run_dirs) for label, run_dirs in groups.items()}
+
+    def curves(self, file: str, groups: dict[str, list[Path]], title: str,
+               x: str = "episodes") -> None:
+        """``file``.png (mean and min-max band over seeds) and ``file``.csv (every run's rows)."""
+        fig, axis = plt.subplots(figsize=(7, 4.2), constrained_layout=True)
+        for label, run_dirs in groups.items():
+            figures.seed_band(axis, run_dirs, label, x=x)
+        axis.set_title(title)
+        axis.legend(fontsize=8)
+        fig.savefig(self.results / f"{file}.png", dpi=90)
+        plt.close(fig)
+        with (self.results / f"{file}.csv").open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["setting", "seed", "iteration", "episodes", "env_steps",
+                             "mean_return", "max_return", "mean_length"])
+            for label, run_dirs in groups.items():
+                for run_dir in run_dirs:
+                    write_run_rows(writer, label, run_dir)
+
+    def finish(self, results: dict) -> None:
+        """``meta.json``: the card, date, commands and the figures' numbers."""
+        meta = {"experiment": self.name, "card": jax.devices()[0].device_kind,
+                "date": datetime.date.today().isoformat(), "small": self.args.small,
+                "script": "python experiments/" + Path(sys.argv[0]).name + " "
+                          + shlex.join(sys.argv[1:]),
+                "commands": self.commands, "results": results}
+        (self.results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
+        print(json.dumps(results, indent=2))
+
+
+def members_of(sweep_dir: Path) -> list[Path]:
+    return sorted((sweep_dir / "members").iterdir())
+
+
+def write_run_rows(writer, label: str, run_dir: Path) -> None:
+    config = json.loads((run_dir / "config.json").read_text())
+    per_iteration = 2 * config["ars"]["directions"] * config["ars"]["episodes"]
+    for row in progress.read_rows(run_dir / progress.CSV_FILE):
+        writer.writerow([label, config["seed"], row["iteration"],
+                         int(row["iteration"]) * per_iteration, row["env_steps"],
+                         row["mean_return"], row["max_return"], row["mean_length"]])
+
+
+def slug(label: str) -> str:
+    return "-".join("".join(c if c.isalnum() else " " for c in label).split())
+
+
+def summary(run_dirs: list[Path]) -> dict:
+    """The seeds' evaluation return (mean and each) and success rate, and their iterations."""
+    rows = evaluations(run_dirs)
+    return {"eval_return": mean_of(rows, "mean_return"),
+            "eval_return_per_seed": [float(r["mean_return"]) for r in rows],
+            "success_rate": mean_of(rows, "success_rate"),
+            "iterations": [int(r["iterations"]) for r in rows]}
+
+
+def evaluations(run_dirs: list[Path]) -> list[dict]:
+    """The sweep's own evaluation rows (256 fresh worlds each) of these members."""
+    sweep_dir = run_dirs[0].parent.parent
+    with (sweep_dir / "results.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    names = {d.name for d in run_dirs}
+    return [r for r in rows if r["member"] in names]
+
+
+def mean_of(rows: list[dict], key: str) -> float:
+    return sum(float(r[key]) for r in rows) / max(len(rows), 1)

@@ -1,0 +1,22 @@
+"""HRL against the flat CNN on the cliff, the maze and goal finding: evaluation return and
+training return against training episodes, at equal populations and iterations, three seeds.
+
+    python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 10] [--small]
+"""
+
+from common import Experiment, parser
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--tasks", nargs="+", default=["cliff", "maze", "goal"])
+    args = p.parse_args()
+    exp = Experiment("hrl_vs_flat", args)
+    exp.finish({task: exp.compare(task, {"hierarchical (hrl)": ["--task", task],
+                                         "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]},
+                                  f"{task}: hierarchical against flat, 3 seeds each")
+                for task in args.tasks})
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,68 @@
+"""Trajectories of each task's trained policy with a dot at every HL decision, and on the cliff a
+test of the paper's observation that the HL decides more often in sharp turns: the correlation
+between the path's curvature over each decision's span and the duration the HL chose for it.
+
+The policies are the runs of ``experiments/solve.py``; run it first.
+
+    python experiments/trajectories.py [--episodes 256] [--small]
+"""
+
+import numpy as np
+from common import Experiment, parser
+
+from pixels2legs import evaluate
+
+
+def decision_spans(path: np.ndarray, grid: int):
+    """(curvature in rad/m, chosen duration in LL steps) of every decision followed by another:
+    ``path`` is one episode's (blocks, 3) trace of x, y and the decision flag."""
+    path = path[~np.isnan(path[:, 0])]
+    decided = np.flatnonzero(path[:, 2] > 0)
+    spans = []
+    for start, end in zip(decided[:-1], decided[1:]):
+        xy = path[start:end + 1, :2]
+        steps = np.diff(xy, axis=0)
+        length = np.sum(np.linalg.norm(steps, axis=1))
+        if len(steps) < 2 or length < 1e-3:
+            continue
+        heading = np.unwrap(np.arctan2(steps[:, 1], steps[:, 0]))
+        spans.append((np.sum(np.abs(np.diff(heading))) / length, (end - start) * grid))
+    return spans
+
+
+def rank(x: np.ndarray) -> np.ndarray:
+    return np.argsort(np.argsort(x)).astype(float)
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--episodes", type=int, default=256)
+    args = p.parse_args()
+    exp = Experiment("trajectories", args)
+    episodes = 4 if args.small else args.episodes
+    results = {}
+    for task in ("cliff", "maze", "goal"):
+        evaluation = evaluate.Evaluation(exp.solve_run(task))
+        run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
+        evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
+        results[task] = evaluate.summarize(task, run)
+        if task == "cliff" and evaluation.config.schedule.variable:
+            results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
+    exp.finish(results)
+
+
+def turn_statistics(run, grid: int) -> dict:
+    spans = [s for path in np.asarray(run.path)[0] for s in decision_spans(path, grid)]
+    if len(spans) < 3:
+        return {"decisions": len(spans)}
+    curvature, duration = np.array(spans).T
+    sharp = curvature > np.median(curvature)
+    return {"decisions": len(spans),
+            "pearson": float(np.corrcoef(curvature, duration)[0, 1]),
+            "spearman": float(np.corrcoef(rank(curvature), rank(duration))[0, 1]),
+            "mean_duration_sharp_half": float(duration[sharp].mean()),
+            "mean_duration_gentle_half": float(duration[~sharp].mean())}
+
+
+if __name__ == "__main__":
+    main()
