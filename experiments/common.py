@@ -73,6 +73,8 @@ class Experiment:
                 "4" if self.args.small else "256", "--out", str(out), "--quiet"]
         if not self.args.small:
             argv += ["--minutes", str(self.args.minutes)]
+        if (out / "results.csv").exists():  # done in an earlier session
+            return members_of(out)
         if (out / sweep.SWEEP_FILE).exists():
             argv = ["--resume", str(out), "--quiet"]
         self.run_sweep(argv)

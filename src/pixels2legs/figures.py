@@ -65,8 +65,10 @@ def draw_sweep(path: Path, rows: list[dict], run_dirs: list[Path], title: str) -
     left.set_title("training return of the perturbed population")
     left.legend(fontsize=7)
     image = right.imshow(score, origin="lower", cmap="viridis", aspect="auto")
-    for (i, j), value in np.ndenumerate(score):
-        right.text(j, i, f"{value:.2f}", ha="center", va="center", color="white")
+    middle = (np.nanmin(score) + np.nanmax(score)) / 2
+    for (i, j), value in np.ndenumerate(score):  # dark text on viridis' bright end
+        right.text(j, i, f"{value:.2f}", ha="center", va="center",
+                   color="black" if value > middle else "white")
     right.set_xticks(range(len(noises)), [f"{n:g}" for n in noises])
     right.set_yticks(range(len(steps)), [f"{s:g}" for s in steps])
     right.set_xlabel("noise (nu)")
