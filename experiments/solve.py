@@ -6,49 +6,88 @@ goal finding success rate at least 60%. The wall-clock time counts compilation a
 not the evaluations between chunks (reported apart).
 
     python experiments/solve.py [--tasks cliff maze goal] [--minutes 10] [--chunk 5] [--small]
+    python experiments/solve.py --tasks goal --stop-after 8   # then: --tasks goal --resume
+
+``--stop-after`` ends this invocation before a chunk that would pass that many wall-clock minutes
+(for machines that hold a job for less than a whole run); ``--resume`` continues each task's run
+and table where it stopped (the second compilation then counts as training time).
 """
 
 import csv
 import dataclasses
+import json
 import shutil
 import time
 
 from common import SMALL_POPULATION, Experiment, parser
 
-from pixels2legs import evaluate, train
+from pixels2legs import checkpoints, evaluate, train
 
 THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
               "goal": ("success_rate", 0.6)}
 
 
-def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
-    run_dir = exp.work / task
+def solve(exp: Experiment, task: str, chunk: int, minutes: float, stop_at: float) -> dict:
+    run, rows = start(exp, task)
+    key, goal = THRESHOLDS[task]
+    trained_s = rows[-1]["train_s"] if rows else 0.0
+    began = time.perf_counter() - (rows[-1]["wall_s"] if rows else 0.0)
+    episodes, last_chunk_s = (4 if exp.args.small else 256), 0.0
+    while trained_s < 60.0 * minutes and not (rows and rows[-1][key] >= goal):
+        if time.perf_counter() + last_chunk_s > stop_at:
+            break
+        tick = time.perf_counter()
+        run.config = dataclasses.replace(run.config, iterations=int(run.state.iteration) + chunk)
+        run.state = train.train(run, quiet=True)
+        trained_s += time.perf_counter() - tick
+        evaluation = evaluate.Evaluation(run.run_dir)
+        result = evaluate.summarize(task, evaluation.run(episodes, evaluate.EVALUATION_SEED))
+        rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
+                     "wall_s": round(time.perf_counter() - began, 1), **result})
+        write_rows(exp.results / f"{task}.csv", rows)
+        last_chunk_s = time.perf_counter() - tick
+        print(f"{task} iteration {rows[-1]['iteration']}: {key} {result[key]:.3f} after "
+              f"{trained_s:.0f} s of training", flush=True)
+        if exp.args.small:
+            break
+    return verdict(rows, key, goal, finished=trained_s >= 60.0 * minutes or exp.args.small)
+
+
+def start(exp: Experiment, task: str) -> tuple[train.Run, list[dict]]:
+    """The task's run and its table so far: continued with ``--resume``, else started afresh."""
+    run_dir, table = exp.work / task, exp.results / f"{task}.csv"
+    if exp.args.resume and table.exists() and checkpoints.manager(run_dir).all_steps():
+        return train.prepare(train.parse_args(["--resume", str(run_dir)])), read_rows(table)
     shutil.rmtree(run_dir, ignore_errors=True)
     options = ["--task", task, "--run-dir", str(run_dir), "--iterations", "0"]
     run = train.prepare(train.parse_args(options + (SMALL_POPULATION if exp.args.small else [])))
     exp.commands.append("python -m pixels2legs.train " + " ".join(options[:2]))
-    key, goal = THRESHOLDS[task]
-    began, trained_s, rows = time.perf_counter(), 0.0, []
-    episodes = 4 if exp.args.small else 256
-    while trained_s < 60.0 * minutes:
-        run.config = dataclasses.replace(run.config, iterations=int(run.state.iteration) + chunk)
-        tick = time.perf_counter()
-        run.state = train.train(run, quiet=True)
-        trained_s += time.perf_counter() - tick
-        evaluation = evaluate.Evaluation(run_dir)
-        result = evaluate.summarize(task, evaluation.run(episodes, evaluate.EVALUATION_SEED))
-        rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
-                     "wall_s": round(time.perf_counter() - began, 1), **result})
-        print(f"{task} iteration {rows[-1]['iteration']}: {key} {result[key]:.3f} after "
-              f"{trained_s:.0f} s of training")
-        if result[key] >= goal or exp.args.small:
-            break
-    write_rows(exp.results / f"{task}.csv", rows)
-    solved = rows[-1][key] >= goal
+    return run, []
+
+
+def verdict(rows: list[dict], key: str, goal: float, finished: bool) -> dict:
+    solved = bool(rows) and rows[-1][key] >= goal
     return {"threshold": f"{key} >= {goal}", "solved": solved,
+            "unfinished": not (solved or finished),
             "seconds_to_threshold": rows[-1]["train_s"] if solved else None,
-            "iterations": rows[-1]["iteration"], "last": rows[-1],
-            "best": max(r[key] for r in rows)}
+            "iterations": rows[-1]["iteration"] if rows else 0,
+            "last": rows[-1] if rows else None,
+            "best": max((r[key] for r in rows), default=None)}
+
+
+def read_rows(path) -> list[dict]:
+    with path.open(newline="") as f:
+        return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def number(text: str):
+    try:
+        return int(text)
+    except ValueError:
+        try:
+            return float(text)
+        except ValueError:
+            return text
 
 
 def write_rows(path, rows) -> None:
@@ -62,9 +101,21 @@ def main() -> None:
     p = parser(__doc__)
     p.add_argument("--tasks", nargs="+", default=list(THRESHOLDS))
     p.add_argument("--chunk", type=int, default=5, help="iterations between evaluations")
+    p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
+                   help="end before a chunk that would pass this wall-clock budget")
+    p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    exp.finish({task: solve(exp, task, args.chunk, args.minutes) for task in args.tasks})
+    stop_at = time.perf_counter() + 60.0 * (args.stop_after or float("inf"))
+    results = earlier_results(exp) if args.resume else {}
+    for task in args.tasks:
+        results[task] = solve(exp, task, args.chunk, args.minutes, stop_at)
+    exp.finish(results)
+
+
+def earlier_results(exp: Experiment) -> dict:
+    meta = exp.results / "meta.json"
+    return json.loads(meta.read_text())["results"] if meta.exists() else {}
 
 
 if __name__ == "__main__":

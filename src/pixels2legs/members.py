@@ -265,9 +265,8 @@ def best_setting(rows: list[dict], configs: list[TrainConfig]) -> tuple[TrainCon
 def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
               minutes: float | None = None, resume: bool = False, quiet: bool = False
               ) -> SweepResult:
-    """Train, score and report one sweep in ``out`` (resuming what is there with ``resume``)."""
-    write_json(out / SWEEP_FILE, {"base": base.to_dict(), "grid": dataclasses.asdict(grid),
-                                  "eval_episodes": eval_episodes})
+    """Train, score and report one sweep in ``out`` (resuming what is there with ``resume``).
+    The caller writes its record (``sweep_record``) to ``out/sweep.json`` first."""
     members = (resume_members if resume else start_members)(base, grid, out)
     members = train_members(members, base.iterations, minutes, quiet)
     if int(members.states.iteration[0]) < base.iterations:  # out of time: --resume goes on
@@ -277,6 +276,12 @@ def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
     write_results(out, rows, members)
     write_json(out / BEST_FILE, best.to_dict())
     return SweepResult(rows, best, score)
+
+
+def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
+    """What ``sweep.json`` holds to resume a sweep (a search adds its space and trials)."""
+    return {"base": base.to_dict(), "grid": dataclasses.asdict(grid),
+            "eval_episodes": eval_episodes}
 
 
 def write_json(path: Path, data: dict) -> None:

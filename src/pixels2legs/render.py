@@ -75,11 +75,11 @@ def choose_gl_backend() -> str | None:
 MUJOCO_FIRST = "mujoco" in sys.modules
 GL_BACKEND = os.environ.get("MUJOCO_GL") if MUJOCO_FIRST else choose_gl_backend()
 
-import mujoco
+import mujoco  # noqa: E402 (after the backend is chosen)
 
-from pixels2legs import checkpoints, compile_cache, evaluate, robot, rollout, tasks
-from pixels2legs.trainer import Trainer, trainer_for
-from pixels2legs.world import Reason, World
+from pixels2legs import checkpoints, compile_cache, evaluate, robot, rollout, tasks  # noqa: E402
+from pixels2legs.trainer import Trainer, trainer_for  # noqa: E402
+from pixels2legs.world import Reason, World  # noqa: E402
 
 DEFAULT_FPS = 50.0
 FLASH_SECONDS = 0.06  # how long the border flashes after an HL decision

@@ -76,6 +76,8 @@ def run_trial(base: TrainConfig, grid: members.Grid, space: SearchSpace, point: 
     record = {"point": point, "directions": config.ars.directions, "top": config.ars.top,
               "score": None}
     members.write_json(trial_dir / TRIAL_FILE, record)
+    members.write_json(trial_dir / members.SWEEP_FILE,
+                       members.sweep_record(config, grid, eval_episodes))
     result = members.run_sweep(config, grid, trial_dir, eval_episodes, minutes, resume, quiet)
     if math.isnan(result.best_score):  # out of time
         return record

@@ -37,7 +37,7 @@ from pathlib import Path
 
 from pixels2legs import ars, compile_cache, search, train
 from pixels2legs.members import (BEST_FILE, SWEEP_FILE, Grid, parse_values, results_table,
-                                 run_sweep, write_json)
+                                 run_sweep, sweep_record, write_json)
 from pixels2legs.trainer import TrainConfig, trainer_for
 
 
@@ -53,8 +53,7 @@ class Plan:
     trials: int = 0
 
     def to_dict(self) -> dict:
-        return {"base": self.base.to_dict(), "grid": dataclasses.asdict(self.grid),
-                "eval_episodes": self.eval_episodes, "trials": self.trials,
+        return {**sweep_record(self.base, self.grid, self.eval_episodes), "trials": self.trials,
                 "space": None if self.space is None else dataclasses.asdict(self.space)}
 
     @classmethod
