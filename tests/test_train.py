@@ -8,6 +8,7 @@ import json
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -131,18 +132,53 @@ def test_bad_input_gives_one_line_errors_before_compiling(runs, tmp_path):
                                                                 / "9")])
 
 
-def test_two_devices_give_the_result_of_one(runs, tmp_path):
-    run_dir = tmp_path / "two"
-    env = dict(os.environ, XLA_FLAGS=os.environ.get("XLA_FLAGS", "")
-               + " --xla_force_host_platform_device_count=2",
-               JAX_PLATFORMS="cpu")
-    done = subprocess.run([sys.executable, "-m", "pixels2legs.train", "--task", "cliff",
-                           "--run-dir", str(run_dir), *TINY], env=env, capture_output=True,
-                          text=True, timeout=600)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert "on 2 cpu device(s)" in done.stdout
-    np.testing.assert_allclose(flat(params_of(run_dir)), flat(params_of(runs["cliff"])),
+def cpu_env(devices: int = 1) -> dict:
+    # JAX_NUM_CPU_DEVICES leaves XLA_FLAGS as they are, so the one-device program of the same
+    # config loads from the session's compilation cache.
+    return dict(os.environ, JAX_NUM_CPU_DEVICES=str(devices), JAX_PLATFORMS="cpu")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def start(argv: list[str], devices: int = 1) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", *argv], env=cpu_env(devices),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(process: subprocess.Popen) -> str:
+    out, err = process.communicate(timeout=900)
+    assert process.returncode == 0, err[-2000:]
+    return out
+
+
+def test_two_devices_and_two_processes_give_the_result_of_one(runs, tmp_path):
+    """The tiny cliff run on two (fake CPU) devices of one process, through the devices
+    benchmark, and on two processes under jax.distributed (two hosts' stand-in) sharing one run
+    directory; the three programs compile side by side."""
+    bench_out, run_dir, port = tmp_path / "bench", tmp_path / "shared", free_port()
+    benchmark = start(["pixels2legs.bench", "devices", "--device-counts", "2", "--scaling",
+                       "strong", "--directions", "2", "--train-episodes", "1",
+                       "--train-max-steps", "100", "--train-iterations", "1", "--out",
+                       str(bench_out)], devices=2)
+    hosts = [start(["pixels2legs.train", "--coordinator", f"localhost:{port}", "--num-processes",
+                    "2", "--process-id", str(i), "--task", "cliff", "--run-dir", str(run_dir),
+                    *TINY, "--iterations", "1"]) for i in range(2)]
+    finish(benchmark)
+    rows = json.loads((bench_out / "devices.json").read_text())["rows"]
+    assert [(r["scaling"], r["devices"], r["batch"]) for r in rows] == [("strong", 1, 4),
+                                                                         ("strong", 2, 4)]
+    assert rows[0]["efficiency"] == 1.0 and 0 < rows[1]["efficiency"]
+    assert rows[1]["max_param_diff"] <= 1e-5
+    assert (bench_out / "devices.png").stat().st_size > 0
+    assert "on 2 cpu device(s)" in [finish(h) for h in hosts][0]
+    np.testing.assert_allclose(flat(params_of(run_dir)), flat(params_of(runs["cliff"], 1)),
                                rtol=1e-5, atol=1e-6)
+    logged = progress.read_rows(run_dir / progress.CSV_FILE)
+    assert [r["iteration"] for r in logged] == ["1"]  # written once, by process 0
 
 
 def test_training_benchmark_measures_the_training_program(runs, tmp_path):
@@ -264,6 +300,9 @@ INVALID_TRAIN = [
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
     (["--ll-from", "nowhere"], "nowhere does not exist"),
+    (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),
+    (["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"],
+     "--process-id 2 must be in 0..1"),
 ]
 
 
@@ -277,6 +316,12 @@ def test_resume_refuses_options_that_would_change_the_run(runs):
     message = error_of(train.main, ["--resume", str(runs["cliff"]), "--task", "maze",
                                     "--noise", "0.1"])
     assert "drop --noise, --task (only --iterations and --minutes may change)" in message
+
+
+def test_more_devices_than_jax_sees_are_refused_in_one_line():
+    message = error_of(bench.main, ["devices", "--device-counts", "1", "4"])
+    assert f"JAX sees {jax.device_count()} device(s)" in message
+    assert "CUDA_VISIBLE_DEVICES" in message
 
 
 @pytest.mark.parametrize("main, argv, problem", [

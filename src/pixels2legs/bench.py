@@ -21,6 +21,10 @@ Parts (one or more; ``worlds`` compares against ``physics`` rows of the same pro
   profile  where an iteration of the train part's config spends its time: the full iteration
            and variants that each leave one stage out (``--leave-out``: rays, cnn, ll,
            physics, ars; see ``pixels2legs.profiling``), with each stage's share.
+  devices  the train part's config on 1, 2, 4, ... of the host's devices (``--device-counts``),
+           weak scaling (``--directions`` per device) and strong (``--directions`` in all):
+           steps/s, efficiency, and for strong scaling the parameters' largest difference
+           from one device's (``pixels2legs.multidevice``; ``devices.png``).
 
 Each part prints a markdown table and writes JSON (and the same table) into ``--out``.
 Timings are wall-clock around ``block_until_ready``, after a compiled warm-up run; the figure
@@ -399,7 +403,14 @@ def train_config(name: str, directions: int, episodes: int, max_steps: int,
 def time_training(name: str, directions: int, iterations: int, episodes: int,
                   max_steps: int, schedule: rollout.Schedule = rollout.Schedule()) -> dict:
     config = train_config(name, directions, episodes, max_steps, schedule)
-    program = trainer.trainer_for(config)
+    return timed_training(config, iterations)[0]
+
+
+def timed_training(config: trainer.TrainConfig, iterations: int, devices: int | None = None
+                   ) -> tuple[dict, ars.ARSState]:
+    """``iterations`` timed ARS iterations from the config's seed on the first ``devices``
+    devices (all by default): the row of the train part, and the state they end in."""
+    program = trainer.trainer_for(config, devices)
     state = program.initial_state(config.seed)
     compiled = program.compiled(state)
     seconds, lived, computed, decisions = [], [], [], []
@@ -411,13 +422,14 @@ def time_training(name: str, directions: int, iterations: int, episodes: int,
         lived.append(int(log.env_steps))
         computed.append(int(log.computed_steps))
         decisions.append(float(log.mean_decisions) * program.envs)
-    return {"task": name, "directions": directions, "batch": program.envs,
-            "compile_s": program.compile_seconds, "iteration_s": seconds,
+    return {"task": config.task, "directions": config.ars.directions, "batch": program.envs,
+            "devices": program.mesh.size, "compile_s": program.compile_seconds,
+            "iteration_s": seconds,
             "env_steps_per_s": sum(lived) / sum(seconds),
             "computed_steps_per_s": sum(computed) / sum(seconds),
             "mean_length": sum(lived) / (iterations * program.envs),
             "steps_per_decision": sum(lived) / max(sum(decisions), 1.0),
-            "peak_device_bytes": progress.peak_device_bytes()}
+            "peak_device_bytes": progress.peak_device_bytes()}, state
 
 
 def training_table(rows: list[dict], physics: dict) -> str:
@@ -509,7 +521,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.bench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("part", nargs="+",
-                        choices=["physics", "worlds", "paper", "cpu", "train", "profile"])
+                        choices=["physics", "worlds", "paper", "cpu", "train", "profile",
+                                 "devices"])
     parser.add_argument("--task", nargs="+", default=list(tasks.names()),
                         choices=list(tasks.names()), help="tasks of the worlds part")
     parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
@@ -536,6 +549,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="episode length in the train part")
     parser.add_argument("--leave-out", nargs="+", default=list(profiling.STAGES),
                         choices=list(profiling.STAGES), help="stages of the profile part")
+    parser.add_argument("--device-counts", type=int, nargs="+", default=None,
+                        help="devices of the devices part (default: 1, 2, 4, ... up to all)")
+    parser.add_argument("--scaling", nargs="+", default=["weak", "strong"],
+                        choices=["weak", "strong"], help="scalings of the devices part")
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     args = parser.parse_args(argv)
     args.setting = dict(args.setting)
@@ -545,8 +562,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         parser.error("--directions, --calls and --train-episodes must be positive")
     if args.train_iterations < 0 or args.train_max_steps < 1:
         parser.error("--train-iterations must be at least 0 and --train-max-steps at least 1")
-    if args.train_iterations == 0 and ({"train", "profile"} & set(args.part)):
-        parser.error("the train and profile parts need --train-iterations of at least 1")
+    if args.train_iterations == 0 and ({"train", "profile", "devices"} & set(args.part)):
+        parser.error("the train, profile and devices parts need --train-iterations of at least 1")
     return args
 
 
@@ -564,6 +581,13 @@ def main(argv=None) -> None:
         run_training(args, physics_rows)
     if "profile" in args.part:
         run_profile(args)
+    if "devices" in args.part:
+        from pixels2legs import multidevice  # it builds on this module's train part
+
+        try:
+            multidevice.run_devices(args)
+        except ValueError as error:
+            raise SystemExit(f"error: {error}") from None
 
 
 if __name__ == "__main__":

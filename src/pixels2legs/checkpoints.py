@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 import orbax.checkpoint as ocp
 
-from pixels2legs import ars
+from pixels2legs import ars, hosts
 
 CONFIG_FILE = "config.json"
 CHECKPOINT_DIR = "checkpoints"
@@ -51,6 +51,8 @@ def load_config_dict(run_dir: Path) -> dict:
 
 
 def save_config_dict(run_dir: Path, config: dict) -> None:
+    if not hosts.primary():  # one writer per run directory
+        return
     run_dir.mkdir(parents=True, exist_ok=True)
     temporary = run_dir / (CONFIG_FILE + ".tmp")
     temporary.write_text(json.dumps(config, indent=2) + "\n")

@@ -18,6 +18,7 @@ import matplotlib
 import numpy as np
 from tqdm import tqdm
 
+from pixels2legs import hosts
 from pixels2legs.world import Reason
 
 matplotlib.use("Agg")
@@ -32,16 +33,21 @@ COLUMNS = ["iteration", "env_steps", "mean_return", "max_return", "mean_length",
 
 
 class ProgressLog:
+    """A run's log; in a multi-host run only process 0 writes and shows it."""
+
     def __init__(self, run_dir: Path, start: int, iterations: int, envs: int, quiet=False):
         from tensorboardX import SummaryWriter
 
-        self.run_dir, self.envs = run_dir, envs
+        self.run_dir, self.envs, self.writes = run_dir, envs, hosts.primary()
         self.path = run_dir / CSV_FILE
         self.rows = [r for r in read_rows(self.path) if int(r["iteration"]) <= start]
-        write_rows(self.path, self.rows)
+        if self.writes:
+            write_rows(self.path, self.rows)
         self.env_steps = int(self.rows[-1]["env_steps"]) if self.rows else 0
-        self.board = SummaryWriter(str(run_dir / "tb"), purge_step=start + 1)
-        self.bar = tqdm(total=iterations, initial=start, unit="it", disable=quiet,
+        self.board = (SummaryWriter(str(run_dir / "tb"), purge_step=start + 1) if self.writes
+                      else None)
+        self.bar = tqdm(total=iterations, initial=start, unit="it",
+                        disable=quiet or not self.writes,
                         dynamic_ncols=True, mininterval=1.0 if sys.stderr.isatty() else 30.0)
         self.started = time.perf_counter()
         self.run_seconds = 0.0
@@ -63,10 +69,11 @@ class ProgressLog:
                "lived_share": steps / max(int(stats.computed_steps), 1), "seconds": seconds}
         row.update({name: float(stats.reasons[int(Reason[name.upper()])]) for name in REASONS})
         self.rows.append(row)
-        with self.path.open("a", newline="") as f:
-            csv.DictWriter(f, COLUMNS).writerow(row)
-        for name in COLUMNS[1:]:
-            self.board.add_scalar(name, row[name], iteration)
+        if self.writes:
+            with self.path.open("a", newline="") as f:
+                csv.DictWriter(f, COLUMNS).writerow(row)
+            for name in COLUMNS[1:]:
+                self.board.add_scalar(name, row[name], iteration)
         self.bar.set_postfix_str(f"return {row['mean_return']:.3f} length "
                                  f"{row['mean_length']:.0f} {row['steps_per_s'] / 1e6:.2f} M "
                                  "steps/s", refresh=False)
@@ -75,6 +82,8 @@ class ProgressLog:
 
     def close(self, compile_s: float) -> None:
         self.bar.close()
+        if not self.writes:
+            return
         self.board.close()
         if self.rows:
             plot(self.rows, self.run_dir / PLOT_FILE)
@@ -88,7 +97,7 @@ class ProgressLog:
 
 
 def peak_device_bytes() -> int | None:
-    stats = jax.devices()[0].memory_stats()
+    stats = jax.local_devices()[0].memory_stats()
     return None if not stats else stats.get("peak_bytes_in_use")
 
 

@@ -27,7 +27,7 @@ class Task:
     def __init__(self, config, model: mujoco.MjModel):
         self.config = config
         self.model = model
-        self.mx = mjx.put_model(model)
+        self.mx = mjx.put_model(model, device=jax.local_devices()[0])  # this host's
         self.head = world.head_site(model)
 
     @property

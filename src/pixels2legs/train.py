@@ -4,13 +4,16 @@
     python -m pixels2legs.train --resume runs/cliff-hrl-seed0-20261213-120000
     python -m pixels2legs.train --task maze --ll-from runs/goal-hrl-.../checkpoints/200
     python -m pixels2legs.train --config sweeps/cliff/best.json --iterations 400
+    python -m pixels2legs.train --coordinator host0:8476 --num-processes 2 --process-id 0 ...
 
 A run directory (``--run-dir``, default ``runs/<task>-<policy>-seed<N>-<time>``) receives the
 resolved config (``config.json``), one CSV row and TensorBoard scalars per iteration, orbax
 checkpoints every ``--checkpoint-every`` iterations and at the end, a learning-curve PNG and
 ``summary.json`` (compile time, speed, peak device memory). ``--resume RUN_DIR`` continues from
 the last checkpoint with the run's own config (``--iterations`` may raise the target) and ends
-with the same parameters as an uninterrupted run.
+with the same parameters as an uninterrupted run. Every GPU JAX sees takes a share of the
+population; ``--coordinator``, ``--num-processes`` and ``--process-id`` (one process per host)
+join several hosts into one run (``pixels2legs.hosts``, ``docs/multi-gpu.md``).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from pathlib import Path
 
 import jax
 
-from pixels2legs import ars, checkpoints, compile_cache, policy, progress, rollout, tasks
+from pixels2legs import ars, checkpoints, compile_cache, hosts, policy, progress, rollout, tasks
 from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
 
 
@@ -46,6 +49,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                              "wall-clock budget; --resume continues")
     parser.add_argument("--run-dir", type=Path, default=None)
     parser.add_argument("--resume", type=Path, default=None, metavar="RUN_DIR")
+    hosts.add_options(parser)
     return parse_with_config(parser, argv)
 
 
@@ -108,7 +112,7 @@ def flags_of(config: TrainConfig) -> dict:
             "finetune_ll": config.finetune_ll}
 
 
-RESUME_KEEPS = {"resume", "iterations", "minutes"}  # what --resume may be given besides
+RESUME_KEEPS = {"resume", "iterations", "minutes", *hosts.OPTIONS}  # what --resume may take
 
 
 def check_args(args: argparse.Namespace) -> None:
@@ -166,6 +170,7 @@ def prepare(args: argparse.Namespace) -> Run:
     if (run_dir / checkpoints.CONFIG_FILE).exists():
         raise checkpoints.CheckpointError(f"{run_dir} already holds a run; continue it with "
                                           f"--resume {run_dir} or choose another --run-dir")
+    hosts.barrier("run directory checked")  # by every process, before process 0 writes to it
     trainer = trainer_for(config)
     state = fresh_state(config, trainer)
     checkpoints.save_config_dict(run_dir, config.to_dict())
@@ -249,8 +254,10 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
 
 def main(argv=None) -> None:
     args = parse_args(argv)
-    compile_cache.enable()
     try:
+        hosts.check(args)
+        hosts.initialize(args)
+        compile_cache.enable()
         run = prepare(args)
     except ValueError as error:
         sys.exit(f"pixels2legs.train: error: {error}")

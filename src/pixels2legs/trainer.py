@@ -4,8 +4,9 @@
 defaults). ``Trainer`` builds, once per program-shaping part of a config, the task, the policy,
 the hierarchical rollout and ``iteration(state) -> (state, IterationLog)``: ask, every
 perturbation's episodes, tell and the observation statistics, all in one program. The population
-(directions x 2 signs x episodes envs) is sharded over every local device along its direction
-axis with ``jax.sharding``; on one device the constraint is a no-op.
+(directions x 2 signs x episodes envs) is sharded along its direction axis with ``jax.sharding``
+over every device JAX sees (all hosts' under ``jax.distributed``) or the first ``devices`` of
+them; on one device the constraint is a no-op.
 """
 
 from __future__ import annotations
@@ -90,17 +91,21 @@ def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> 
 class Trainer:
     """Everything compiled for one ``TrainConfig.program``; use ``trainer_for(config)``.
 
-    ``hierarchy_type`` swaps in another rollout (the profile's variants that leave a stage out).
+    ``hierarchy_type`` swaps in another rollout (the profile's variants that leave a stage out);
+    ``devices`` shards the population over the first that many devices (default: all).
     """
 
-    def __init__(self, config: TrainConfig, hierarchy_type: type = rollout.Hierarchy):
+    def __init__(self, config: TrainConfig, hierarchy_type: type = rollout.Hierarchy,
+                 devices: int | None = None):
         self.config = config
         self.task = make_task(config.task, config.policy, config.max_steps)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.template = self.policy.init(jax.random.key(0))
         _, self.unravel = ravel_pytree(self.template)
-        self.mesh = Mesh(np.array(jax.devices()), ("population",))
+        if devices is not None and not 1 <= devices <= jax.device_count():
+            raise ValueError(f"{devices} devices asked for, but JAX sees {jax.device_count()}")
+        self.mesh = Mesh(np.array(jax.devices()[:devices]), ("population",))
         devices = self.mesh.size
         if config.ars.population % devices:
             raise ValueError(f"population 2 x {config.ars.directions} directions does not split "
@@ -181,13 +186,14 @@ def transplant_ll_stats(state: ars.ARSState, source: ars.RunningStats, task_obs_
 
 
 @functools.lru_cache(maxsize=8)
-def _trainer(program: tuple) -> Trainer:
+def _trainer(program: tuple, devices: int | None) -> Trainer:
     task, policy_config, schedule, ars_config, max_steps = program
     return Trainer(TrainConfig(task=task, policy=policy_config, schedule=schedule,
-                               ars=ars_config, max_steps=max_steps))
+                               ars=ars_config, max_steps=max_steps), devices=devices)
 
 
-def trainer_for(config: TrainConfig) -> Trainer:
-    """The (cached) trainer of ``config``'s program: runs of one shape share one compilation."""
-    return _trainer(config.program)
+def trainer_for(config: TrainConfig, devices: int | None = None) -> Trainer:
+    """The (cached) trainer of ``config``'s program on the first ``devices`` devices (all by
+    default): runs of one shape share one compilation."""
+    return _trainer(config.program, devices)
 
