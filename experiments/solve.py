@@ -10,7 +10,8 @@ not the evaluations between chunks (reported apart).
 
 ``--stop-after`` ends this invocation before a chunk that would pass that many wall-clock minutes
 (for machines that hold a job for less than a whole run); ``--resume`` continues each task's run
-and table where it stopped (the second compilation then counts as training time).
+and table where it stopped, from ``experiments/work/solve/<task>/`` (the second compilation then
+counts as training time).
 """
 
 import csv
@@ -21,10 +22,13 @@ import time
 
 from common import SMALL_POPULATION, Experiment, parser
 
-from pixels2legs import checkpoints, evaluate, train
+from pixels2legs import checkpoints, evaluate, progress, train
 
 THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
               "goal": ("success_rate", 0.6)}
+
+
+TABLE = "solve.csv"  # the run directory's copy of the task's table, which --resume reads
 
 
 def solve(exp: Experiment, task: str, chunk: int, minutes: float, stop_at: float) -> dict:
@@ -32,20 +36,24 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float, stop_at: float
     key, goal = THRESHOLDS[task]
     trained_s = rows[-1]["train_s"] if rows else 0.0
     began = time.perf_counter() - (rows[-1]["wall_s"] if rows else 0.0)
-    episodes, last_chunk_s = (4 if exp.args.small else 256), 0.0
+    episodes, next_chunk_s = (4 if exp.args.small else 256), 0.0
     while trained_s < 60.0 * minutes and not (rows and rows[-1][key] >= goal):
-        if time.perf_counter() + last_chunk_s > stop_at:
+        if time.perf_counter() + next_chunk_s > stop_at:
             break
         tick = time.perf_counter()
         run.config = dataclasses.replace(run.config, iterations=int(run.state.iteration) + chunk)
         run.state = train.train(run, quiet=True)
         trained_s += time.perf_counter() - tick
+        tock = time.perf_counter()
         evaluation = evaluate.Evaluation(run.run_dir)
         result = evaluate.summarize(task, evaluation.run(episodes, evaluate.EVALUATION_SEED))
         rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
                      "wall_s": round(time.perf_counter() - began, 1), **result})
-        write_rows(exp.results / f"{task}.csv", rows)
-        last_chunk_s = time.perf_counter() - tick
+        for path in (exp.results / f"{task}.csv", run.run_dir / TABLE):
+            write_rows(path, rows)
+        # the next chunk: its iterations at the last one's pace (no compilation) and an evaluation
+        last = progress.read_rows(run.run_dir / progress.CSV_FILE)[-1]
+        next_chunk_s = chunk * float(last["seconds"]) + time.perf_counter() - tock
         print(f"{task} iteration {rows[-1]['iteration']}: {key} {result[key]:.3f} after "
               f"{trained_s:.0f} s of training", flush=True)
         if exp.args.small:
@@ -55,9 +63,10 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float, stop_at: float
 
 def start(exp: Experiment, task: str) -> tuple[train.Run, list[dict]]:
     """The task's run and its table so far: continued with ``--resume``, else started afresh."""
-    run_dir, table = exp.work / task, exp.results / f"{task}.csv"
-    if exp.args.resume and table.exists() and checkpoints.manager(run_dir).all_steps():
-        return train.prepare(train.parse_args(["--resume", str(run_dir)])), read_rows(table)
+    run_dir = exp.work / task
+    if exp.args.resume and (run_dir / TABLE).exists() and checkpoints.manager(run_dir).all_steps():
+        run = train.prepare(train.parse_args(["--resume", str(run_dir)]))
+        return run, read_rows(run_dir / TABLE)
     shutil.rmtree(run_dir, ignore_errors=True)
     options = ["--task", task, "--run-dir", str(run_dir), "--iterations", "0"]
     run = train.prepare(train.parse_args(options + (SMALL_POPULATION if exp.args.small else [])))
