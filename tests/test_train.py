@@ -303,6 +303,8 @@ INVALID_TRAIN = [
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),
     (["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"],
      "--process-id 2 must be in 0..1"),
+    (["--coordinator", "localhost:1", "--num-processes", "0", "--process-id", "0"],
+     "--num-processes 0 must be at least 1"),
 ]
 
 

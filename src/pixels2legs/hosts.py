@@ -43,6 +43,8 @@ def check(args: argparse.Namespace) -> None:
     if any(v is not None for v in given) and None in given:
         raise ValueError("a multi-host run needs all of --coordinator, --num-processes and "
                          "--process-id (or --distributed alone on a SLURM or MPI cluster)")
+    if args.num_processes is not None and args.num_processes < 1:
+        raise ValueError(f"--num-processes {args.num_processes} must be at least 1")
     if args.num_processes is not None and not 0 <= args.process_id < args.num_processes:
         raise ValueError(f"--process-id {args.process_id} must be in 0..{args.num_processes - 1}")
 
