@@ -3,8 +3,10 @@
 card, date and command of every result.
 
 Every script takes ``--small`` (a tiny config that runs on a CPU in minutes, to check the
-script; its runs and results go to ``experiments/work/small/`` and mean nothing) and
-``--minutes`` (the wall-clock cap of each training run).
+script; its runs and results go to ``experiments/work/small/`` and mean nothing), ``--minutes``
+(the cap of each training run: its iterations' wall-clock time, summed over the calls that
+trained it, compilations apart) and ``--stop-after`` (end this call, to be run again, before its
+wall clock passes that many minutes: for machines that hold a job for less than a whole run).
 Run directories go to ``experiments/work/`` (not committed); the small CSV, JSON and PNG files
 the report cites go to ``experiments/results/<name>/``.
 """
@@ -17,6 +19,7 @@ import datetime
 import json
 import shlex
 import sys
+import time
 from pathlib import Path
 
 import jax
@@ -41,6 +44,9 @@ def parser(description: str) -> argparse.ArgumentParser:
     p.add_argument("--small", action="store_true", help="a tiny CPU config that checks the script")
     p.add_argument("--minutes", type=float, default=10.0, help="cap of each training run")
     p.add_argument("--iterations", type=int, default=200, help="iterations of each run, at most")
+    p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
+                   help="end this call before its wall clock passes MINUTES; run it again to "
+                        "continue")
     return p
 
 
@@ -55,6 +61,7 @@ class Experiment:
         self.results = self.work / "results" if args.small else ROOT / "results" / name
         self.results.mkdir(parents=True, exist_ok=True)
         self.commands: list[str] = []
+        self.began = time.perf_counter()
 
     def solve_run(self, task: str) -> Path:
         """The run of ``solve.py`` on ``task`` (the trained policies the later scripts use)."""
@@ -69,19 +76,34 @@ class Experiment:
     def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
+        if (out / "results.csv").exists():  # done in an earlier call
+            return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 "4" if self.args.small else "256", "--out", str(out), "--quiet"]
-        if not self.args.small:
-            argv += ["--minutes", str(self.args.minutes)]
-        if (out / "results.csv").exists():  # done in an earlier session
-            return members_of(out)
         if (out / sweep.SWEEP_FILE).exists():
             argv = ["--resume", str(out), "--quiet"]
+        left = self.args.minutes - trained_minutes(out)
+        if not self.args.small:
+            argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
+        if self.call_minutes_left() <= 0:
+            self.stop_call(label)
         self.run_sweep(argv)
-        if not (out / "results.csv").exists():  # --minutes ran out: score where it stopped
+        if not (out / "results.csv").exists():
+            if trained_minutes(out) < self.args.minutes:  # this call's time ran out first
+                self.stop_call(label)
             reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))
             self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
         return members_of(out)
+
+    def call_minutes_left(self) -> float:
+        if self.args.stop_after is None:
+            return float("inf")
+        return self.args.stop_after - (time.perf_counter() - self.began) / 60.0
+
+    def stop_call(self, label: str) -> None:
+        print(f"{self.name}: this call's --stop-after {self.args.stop_after} minutes are up "
+              f"during {label}; the same command continues it", flush=True)
+        raise SystemExit(0)
 
     def run_sweep(self, argv: list[str]) -> None:
         self.commands.append("python -m pixels2legs.sweep " + shlex.join(argv))
@@ -126,6 +148,14 @@ class Experiment:
 
 def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / "members").iterdir())
+
+
+def trained_minutes(sweep_dir: Path) -> float:
+    """The iterations' wall-clock time so far (the members train together: the first's log)."""
+    if not (sweep_dir / "members").is_dir() or not members_of(sweep_dir):
+        return 0.0
+    rows = progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
+    return sum(float(r["seconds"]) for r in rows) / 60.0
 
 
 def write_run_rows(writer, label: str, run_dir: Path) -> None:

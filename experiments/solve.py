@@ -31,14 +31,14 @@ THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
 TABLE = "solve.csv"  # the run directory's copy of the task's table, which --resume reads
 
 
-def solve(exp: Experiment, task: str, chunk: int, minutes: float, stop_at: float) -> dict:
+def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
     run, rows = start(exp, task)
     key, goal = THRESHOLDS[task]
     trained_s = rows[-1]["train_s"] if rows else 0.0
     began = time.perf_counter() - (rows[-1]["wall_s"] if rows else 0.0)
     episodes, next_chunk_s = (4 if exp.args.small else 256), 0.0
     while trained_s < 60.0 * minutes and not (rows and rows[-1][key] >= goal):
-        if time.perf_counter() + next_chunk_s > stop_at:
+        if next_chunk_s / 60.0 > exp.call_minutes_left():
             break
         tick = time.perf_counter()
         run.config = dataclasses.replace(run.config, iterations=int(run.state.iteration) + chunk)
@@ -110,15 +110,12 @@ def main() -> None:
     p = parser(__doc__)
     p.add_argument("--tasks", nargs="+", default=list(THRESHOLDS))
     p.add_argument("--chunk", type=int, default=5, help="iterations between evaluations")
-    p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
-                   help="end before a chunk that would pass this wall-clock budget")
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    stop_at = time.perf_counter() + 60.0 * (args.stop_after or float("inf"))
     results = earlier_results(exp) if args.resume else {}
     for task in args.tasks:
-        results[task] = solve(exp, task, args.chunk, args.minutes, stop_at)
+        results[task] = solve(exp, task, args.chunk, args.minutes)
     exp.finish(results)
 
 
