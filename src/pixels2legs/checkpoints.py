@@ -51,12 +51,16 @@ def load_config_dict(run_dir: Path) -> dict:
 
 
 def save_config_dict(run_dir: Path, config: dict) -> None:
-    if not hosts.primary():  # one writer per run directory
-        return
-    run_dir.mkdir(parents=True, exist_ok=True)
-    temporary = run_dir / (CONFIG_FILE + ".tmp")
-    temporary.write_text(json.dumps(config, indent=2) + "\n")
-    temporary.replace(run_dir / CONFIG_FILE)
+    if hosts.primary():  # one writer per run directory
+        write_json(run_dir / CONFIG_FILE, config)
+
+
+def write_json(path: Path, data: dict) -> None:
+    """``data`` as JSON at ``path``, atomically (a kill leaves the old file or the new one)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(json.dumps(data, indent=2) + "\n")
+    temporary.replace(path)
 
 
 def manager(run_dir: Path, keep: int = 3) -> ocp.CheckpointManager:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import itertools
-import json
 import math
 import sys
 import time
@@ -274,7 +273,7 @@ def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
     rows = member_rows(members, score_members(members, eval_episodes))
     best, score = best_setting(rows, members.configs)
     write_results(out, rows, members)
-    write_json(out / BEST_FILE, best.to_dict())
+    checkpoints.write_json(out / BEST_FILE, best.to_dict())
     return SweepResult(rows, best, score)
 
 
@@ -282,13 +281,6 @@ def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
     """What ``sweep.json`` holds to resume a sweep (a search adds its space and trials)."""
     return {"base": base.to_dict(), "grid": dataclasses.asdict(grid),
             "eval_episodes": eval_episodes}
-
-
-def write_json(path: Path, data: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_suffix(".tmp")
-    temporary.write_text(json.dumps(data, indent=2) + "\n")
-    temporary.replace(path)
 
 
 def write_results(out: Path, rows: list[dict], members: Members) -> None:

@@ -19,7 +19,7 @@ from pathlib import Path
 import jax
 from bayes_opt import BayesianOptimization, acquisition
 
-from pixels2legs import figures, members
+from pixels2legs import checkpoints, figures, members
 from pixels2legs.trainer import TrainConfig
 
 TRIAL_FILE = "trial.json"
@@ -75,14 +75,14 @@ def run_trial(base: TrainConfig, grid: members.Grid, space: SearchSpace, point: 
     resume = (trial_dir / members.SWEEP_FILE).exists()
     record = {"point": point, "directions": config.ars.directions, "top": config.ars.top,
               "score": None}
-    members.write_json(trial_dir / TRIAL_FILE, record)
-    members.write_json(trial_dir / members.SWEEP_FILE,
+    checkpoints.write_json(trial_dir / TRIAL_FILE, record)
+    checkpoints.write_json(trial_dir / members.SWEEP_FILE,
                        members.sweep_record(config, grid, eval_episodes))
     result = members.run_sweep(config, grid, trial_dir, eval_episodes, minutes, resume, quiet)
     if math.isnan(result.best_score):  # out of time
         return record
     record.update(score=result.best_score, best=result.best.to_dict())
-    members.write_json(trial_dir / TRIAL_FILE, record)
+    checkpoints.write_json(trial_dir / TRIAL_FILE, record)
     return record
 
 
@@ -122,4 +122,4 @@ def write_search(out: Path, trials: list[dict]) -> None:
     (out / "search.csv").write_text("\n".join(lines) + "\n")
     figures.draw_search(out / "search.png", trials)
     best = max(trials, key=lambda t: t["score"])
-    members.write_json(out / members.BEST_FILE, best["best"])
+    checkpoints.write_json(out / members.BEST_FILE, best["best"])

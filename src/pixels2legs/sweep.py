@@ -35,9 +35,9 @@ import json
 import sys
 from pathlib import Path
 
-from pixels2legs import ars, compile_cache, search, train
+from pixels2legs import ars, checkpoints, compile_cache, search, train
 from pixels2legs.members import (BEST_FILE, SWEEP_FILE, Grid, parse_values, results_table,
-                                 run_sweep, sweep_record, write_json)
+                                 run_sweep, sweep_record)
 from pixels2legs.trainer import TrainConfig, trainer_for
 
 
@@ -131,12 +131,9 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
 
 
 def plan_to_resume(args: argparse.Namespace) -> Plan:
-    defaults = vars(parse_args([]))
-    extra = sorted(k for k, v in vars(args).items()
-                   if k not in RESUME_KEEPS and v != defaults.get(k))
+    extra = train.changed_options(args, parse_args([]), RESUME_KEEPS)
     if extra:
-        raise ValueError("--resume continues a sweep with its own plan; drop "
-                         f"{', '.join('--' + k.replace('_', '-') for k in extra)}")
+        raise ValueError(f"--resume continues a sweep with its own plan; drop {extra}")
     if not (args.resume / SWEEP_FILE).is_file():
         raise ValueError(f"{args.resume} is not a sweep directory (no {SWEEP_FILE})")
     plan = Plan.from_dict(json.loads((args.resume / SWEEP_FILE).read_text()), args.resume)
@@ -148,7 +145,7 @@ def plan_to_resume(args: argparse.Namespace) -> Plan:
 
 def execute(plan: Plan, resume: bool, minutes: float | None, quiet: bool) -> TrainConfig | None:
     """Run the plan; the best config found (None if ``minutes`` ran out first)."""
-    write_json(plan.out / SWEEP_FILE, plan.to_dict())
+    checkpoints.write_json(plan.out / SWEEP_FILE, plan.to_dict())
     if plan.space is not None:
         trials = search.run_search(plan.base, plan.grid, plan.space, plan.trials, plan.out,
                                    plan.eval_episodes, minutes, quiet)

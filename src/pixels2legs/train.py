@@ -122,14 +122,19 @@ def check_args(args: argparse.Namespace) -> None:
     if args.seed < 0:
         raise ValueError(f"--seed {args.seed} must be zero or positive")
     if args.resume is not None:
-        defaults = vars(parse_args([]))
-        extra = sorted(k for k, v in vars(args).items()
-                       if k not in RESUME_KEEPS and v != defaults[k])
+        extra = changed_options(args, parse_args([]), RESUME_KEEPS)
         if extra:
-            flags = ", ".join("--" + k.replace("_", "-") for k in extra)
-            raise ValueError(f"--resume continues a run with its own config; drop {flags} "
+            raise ValueError(f"--resume continues a run with its own config; drop {extra} "
                              "(only --iterations and --minutes may change)")
     check_config_args(args)
+
+
+def changed_options(args: argparse.Namespace, defaults: argparse.Namespace, keeps: set) -> str:
+    """The options given a value other than their default, but those in ``keeps``, as flags
+    ("--noise, --task"); empty if none."""
+    given = vars(defaults)
+    extra = sorted(k for k, v in vars(args).items() if k not in keeps and v != given.get(k))
+    return ", ".join("--" + k.replace("_", "-") for k in extra)
 
 
 def check_config_args(args: argparse.Namespace) -> None:
