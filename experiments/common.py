@@ -135,15 +135,22 @@ class Experiment:
                 for run_dir in run_dirs:
                     write_run_rows(writer, label, run_dir)
 
+    @property
+    def script(self) -> str:
+        """The command line of this invocation."""
+        return "python experiments/" + Path(sys.argv[0]).name + " " + shlex.join(sys.argv[1:])
+
     def finish(self, results: dict) -> None:
         """``meta.json``: the card, date, commands and the figures' numbers."""
-        meta = {"experiment": self.name, "card": jax.devices()[0].device_kind,
-                "date": datetime.date.today().isoformat(), "small": self.args.small,
-                "script": "python experiments/" + Path(sys.argv[0]).name + " "
-                          + shlex.join(sys.argv[1:]),
-                "commands": self.commands, "results": results}
+        meta = {"experiment": self.name, **machine(), "small": self.args.small,
+                "script": self.script, "commands": self.commands, "results": results}
         (self.results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
         print(json.dumps(results, indent=2))
+
+
+def machine() -> dict:
+    """The card and the date that a result comes from."""
+    return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat()}
 
 
 def members_of(sweep_dir: Path) -> list[Path]:

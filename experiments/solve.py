@@ -11,7 +11,8 @@ not the evaluations between chunks (reported apart).
 ``--stop-after`` ends this invocation before a chunk that would pass that many wall-clock minutes
 (for machines that hold a job for less than a whole run); ``--resume`` continues each task's run
 and table where it stopped, from ``experiments/work/solve/<task>/`` (the second compilation then
-counts as training time).
+counts as training time). ``meta.json`` keeps each task's latest result with the card, date and
+command line that made it, so tasks run in separate calls (or on separate cards) add up.
 """
 
 import csv
@@ -20,7 +21,7 @@ import json
 import shutil
 import time
 
-from common import SMALL_POPULATION, Experiment, parser
+from common import SMALL_POPULATION, Experiment, machine, parser
 
 from pixels2legs import checkpoints, evaluate, progress, train
 
@@ -113,9 +114,10 @@ def main() -> None:
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    results = earlier_results(exp) if args.resume else {}
+    results = earlier_results(exp)  # the other tasks' results stay, each with its card and date
     for task in args.tasks:
-        results[task] = solve(exp, task, args.chunk, args.minutes)
+        result = solve(exp, task, args.chunk, args.minutes)
+        results[task] = {**result, **machine(), "script": exp.script}
     exp.finish(results)
 
 
