@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import jax
 import jax.numpy as jnp
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -30,6 +30,7 @@ def test_any_pmtg_action_maps_into_the_parameter_ranges(action):
 @EXAMPLES
 @given(phase=FINITE, frequency=FINITE, intensity=FINITE, height=FINITE,
        dt=st.sampled_from([0.002, 0.01]))
+@example(phase=-5.960464477539063e-08, frequency=0.0, intensity=0.0, height=0.0, dt=0.002)
 def test_pmtg_targets_stay_finite_and_near_the_default_pose(phase, frequency, intensity,
                                                             height, dt):
     params = pmtg.PMTGParams(*(jnp.float32(v) for v in (frequency, intensity, height)))

@@ -61,8 +61,14 @@ class PMTGParams:
     height: jax.Array
 
 
+def wrap(angle) -> jax.Array:
+    """The angle in [0, 2 pi) as float32 (a plain mod of a tiny negative angle rounds to 2 pi)."""
+    angle = jnp.mod(jnp.asarray(angle, dtype=jnp.float32), 2 * math.pi)
+    return jnp.where(angle >= 2 * math.pi, 0.0, angle)
+
+
 def init(phase: float = 0.0) -> PMTGState:
-    return PMTGState(phase=jnp.asarray(phase % (2 * math.pi), dtype=jnp.float32))
+    return PMTGState(phase=wrap(phase))
 
 
 def make_params(frequency: float, intensity: float, height: float = 0.0) -> PMTGParams:
@@ -92,7 +98,7 @@ def clip_params(params: PMTGParams) -> PMTGParams:
 
 def leg_phases(state: PMTGState, offsets=TROT_OFFSETS) -> jax.Array:
     """The four legs' phases (rad, in [0, 2 pi)) for the gait's offsets."""
-    return jnp.mod(state.phase + 2 * math.pi * jnp.asarray(offsets), 2 * math.pi)
+    return wrap(state.phase + 2 * math.pi * jnp.asarray(offsets))
 
 
 def observation(state: PMTGState) -> jax.Array:
@@ -117,6 +123,5 @@ def motor_targets(state: PMTGState, params: PMTGParams) -> jax.Array:
 def step(state: PMTGState, params: PMTGParams, dt: float) -> tuple[jax.Array, PMTGState]:
     """Advance the phase by 2 pi f dt, then return (motor targets, new state)."""
     frequency = jnp.clip(params.frequency, *RANGES["frequency"])
-    phase = jnp.mod(state.phase + 2 * math.pi * frequency * dt, 2 * math.pi)
-    new_state = PMTGState(phase=phase)
+    new_state = PMTGState(phase=wrap(state.phase + 2 * math.pi * frequency * dt))
     return motor_targets(new_state, params), new_state
