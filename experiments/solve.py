@@ -15,7 +15,6 @@ counts as training time). ``meta.json`` keeps each task's latest result with the
 command line that made it, so tasks run in separate calls (or on separate cards) add up.
 """
 
-import csv
 import dataclasses
 import json
 import shutil
@@ -51,7 +50,7 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
         rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
                      "wall_s": round(time.perf_counter() - began, 1), **result})
         for path in (exp.results / f"{task}.csv", run.run_dir / TABLE):
-            write_rows(path, rows)
+            progress.write_rows(path, rows, list(rows[0]))
         # the next chunk: its iterations at the last one's pace (no compilation) and an evaluation
         last = progress.read_rows(run.run_dir / progress.CSV_FILE)[-1]
         next_chunk_s = chunk * float(last["seconds"]) + time.perf_counter() - tock
@@ -86,8 +85,7 @@ def verdict(rows: list[dict], key: str, goal: float, finished: bool) -> dict:
 
 
 def read_rows(path) -> list[dict]:
-    with path.open(newline="") as f:
-        return [{k: number(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    return [{k: number(v) for k, v in row.items()} for row in progress.read_rows(path)]
 
 
 def number(text: str):
@@ -98,13 +96,6 @@ def number(text: str):
             return float(text)
         except ValueError:
             return text
-
-
-def write_rows(path, rows) -> None:
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def main() -> None:

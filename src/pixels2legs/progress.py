@@ -108,10 +108,11 @@ def read_rows(path: Path) -> list[dict]:
         return [row for row in csv.DictReader(f) if None not in row.values()]
 
 
-def write_rows(path: Path, rows: list[dict]) -> None:
+def write_rows(path: Path, rows: list[dict], columns=COLUMNS) -> None:
+    """The whole CSV, atomically (a temporary file, then a rename)."""
     temporary = path.with_suffix(".tmp")
     with temporary.open("w", newline="") as f:
-        writer = csv.DictWriter(f, COLUMNS)
+        writer = csv.DictWriter(f, columns)
         writer.writeheader()
         writer.writerows(rows)
     temporary.replace(path)
