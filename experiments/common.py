@@ -135,6 +135,13 @@ class Experiment:
                 for run_dir in run_dirs:
                     write_run_rows(writer, label, run_dir)
 
+    def table(self, name: str, rows: list[dict]) -> None:
+        """``name``.csv and ``name``.md of ``rows`` (dicts with the same keys)."""
+        progress.write_rows(self.results / f"{name}.csv", rows, list(rows[0]))
+        lines = ["| " + " | ".join(rows[0]) + " |", "|" + " --- |" * len(rows[0])]
+        lines += ["| " + " | ".join(str(v) for v in r.values()) + " |" for r in rows]
+        (self.results / f"{name}.md").write_text("\n".join(lines) + "\n")
+
     @property
     def script(self) -> str:
         """The command line of this invocation."""

@@ -1,0 +1,79 @@
+"""How much ARS's own perturbations hurt a policy: the unperturbed policy against the population.
+
+ARS scores theta +- nu delta; when those perturbed policies mostly fall, the returns that ARS
+compares say more about falling than about the task. This runs a fresh policy on the same worlds
+unperturbed and with noise ``nu`` on the LL only, the HL only and both, under two observation
+normalizers: the identity of the first iteration and one fitted to the unperturbed policy's own
+episodes (what every later iteration uses). No training.
+
+    python experiments/perturbation.py [--task cliff] [--max-steps 1000] \\
+        [--noise 0.005 0.01 0.02 0.05] [--directions 32] [--small]
+
+Writes ``<task>.csv``, ``<task>.md`` and ``meta.json`` into ``experiments/results/perturbation/``.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from common import Experiment, parser
+
+from pixels2legs import ars, world
+from pixels2legs.trainer import TrainConfig, trainer_for
+
+PARTS = ("LL", "HL", "all")
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--task", default="cliff")
+    p.add_argument("--max-steps", type=int, default=1000)
+    p.add_argument("--noise", type=float, nargs="+", default=[0.005, 0.01, 0.02, 0.05])
+    p.add_argument("--directions", type=int, default=32)
+    args = p.parse_args()
+    exp = Experiment("perturbation", args)
+    steps, directions = (100, 2) if args.small else (args.max_steps, args.directions)
+    config = TrainConfig(task=args.task, max_steps=steps,
+                         ars=ars.ARSConfig(directions=directions, top=directions, episodes=1))
+    rows = measure(config, args.noise)
+    exp.table(args.task, rows)
+    exp.finish({args.task: {"max_steps": steps, "directions": directions, "rows": rows}})
+
+
+def measure(config: TrainConfig, noises: list[float]) -> list[dict]:
+    """One row per (part, noise, normalizer), and the unperturbed policy's first."""
+    trainer = trainer_for(config)
+    state = trainer.initial_state(config.seed)
+    n, directions = state.theta.shape[0], config.ars.directions
+    episodes = jax.jit(lambda pop, norm, keys: trainer.hierarchy.run(
+        jax.vmap(trainer.unravel)(pop), norm, keys))
+    keys = jax.random.split(jax.random.key(7), (directions, 1))
+    deltas = jax.random.normal(jax.random.key(3), (directions, n))
+    low = trainer.ravel({"high": jax.tree.map(jnp.zeros_like, trainer.template["high"]),
+                         "low": jax.tree.map(jnp.ones_like, trainer.template["low"])}) > 0
+    masks = {"LL": low, "HL": ~low, "all": jnp.ones(n, bool)}
+    centre = jnp.broadcast_to(state.theta, (directions, n))
+    identity = ars.normalizer(state.obs)
+    first = episodes(centre, identity, keys)
+    fitted = ars.normalizer(ars.merge(state.obs, first.sums))
+    rows = [row("none", 0.0, "identity", first)]
+    for noise in noises:
+        for part in PARTS:
+            for label, norm in (("identity", identity), ("fitted", fitted)):
+                population = state.theta + noise * deltas * masks[part]
+                rows.append(row(part, noise, label, episodes(population, norm, keys)))
+    return rows
+
+
+def row(part: str, noise: float, normalizer: str, episodes) -> dict:
+    returns = np.asarray(episodes.returns).ravel()
+    reasons = np.asarray(episodes.reason).ravel()
+    return {"perturbed": part, "noise": noise, "normalizer": normalizer,
+            "mean_return": round(float(returns.mean()), 4),
+            "fell": round(float(np.mean(reasons == world.Reason.FELL)), 4),
+            "off_cliff": round(float(np.mean(reasons == world.Reason.OFF_CLIFF)), 4),
+            "collision": round(float(np.mean(reasons == world.Reason.COLLISION)), 4),
+            "time_limit": round(float(np.mean(reasons == world.Reason.TIME_LIMIT)), 4)}
+
+
+if __name__ == "__main__":
+    main()
