@@ -34,13 +34,15 @@ def main() -> None:
     steps, directions = (100, 2) if args.small else (args.max_steps, args.directions)
     config = TrainConfig(task=args.task, max_steps=steps,
                          ars=ars.ARSConfig(directions=directions, top=directions, episodes=1))
-    rows = measure(config, args.noise)
+    rows, fitted_std = measure(config, args.noise)
     exp.table(args.task, rows)
-    exp.finish({args.task: {"max_steps": steps, "directions": directions, "rows": rows}})
+    exp.finish({args.task: {"max_steps": steps, "directions": directions, "rows": rows,
+                            "fitted_std": fitted_std}})
 
 
-def measure(config: TrainConfig, noises: list[float]) -> list[dict]:
-    """One row per (part, noise, normalizer), and the unperturbed policy's first."""
+def measure(config: TrainConfig, noises: list[float]) -> tuple[list[dict], list[float]]:
+    """One row per (part, noise, normalizer), the unperturbed policy's first; and the fitted
+    normalizer's std per input (task inputs, roll, pitch, their rates, motor angles, TG)."""
     trainer = trainer_for(config)
     state = trainer.initial_state(config.seed)
     n, directions = state.theta.shape[0], config.ars.directions
@@ -61,7 +63,7 @@ def measure(config: TrainConfig, noises: list[float]) -> list[dict]:
             for label, norm in (("identity", identity), ("fitted", fitted)):
                 population = state.theta + noise * deltas * masks[part]
                 rows.append(row(part, noise, label, episodes(population, norm, keys)))
-    return rows
+    return rows, [round(float(x), 4) for x in fitted.std]
 
 
 def row(part: str, noise: float, normalizer: str, episodes) -> dict:
