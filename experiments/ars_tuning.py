@@ -12,7 +12,6 @@ where given.
 """
 
 import csv
-import json
 import shutil
 
 from common import Experiment, machine, parser
@@ -38,8 +37,7 @@ def main() -> None:
     shutil.copy(sweep_dir / "sweep.png", exp.results / f"{label}-sweep.png")
     exp.curves(label, {member.name: [member] for member in members},
                f"{label}: ARS step size and noise")
-    meta = exp.results / "meta.json"  # the other labels' results stay
-    results = json.loads(meta.read_text())["results"] if meta.exists() else {}
+    results = exp.earlier_results()  # the other labels' results stay
     with (sweep_dir / "results.csv").open() as f:
         results[label] = {**machine(), "script": exp.script, "members": list(csv.DictReader(f))}
     exp.finish(results)

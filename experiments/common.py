@@ -25,7 +25,7 @@ from pathlib import Path
 import jax
 import matplotlib
 
-from pixels2legs import checkpoints, compile_cache, figures, progress, sweep
+from pixels2legs import bench, checkpoints, compile_cache, figures, progress, sweep
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -138,9 +138,13 @@ class Experiment:
     def table(self, name: str, rows: list[dict]) -> None:
         """``name``.csv and ``name``.md of ``rows`` (dicts with the same keys)."""
         progress.write_rows(self.results / f"{name}.csv", rows, list(rows[0]))
-        lines = ["| " + " | ".join(rows[0]) + " |", "|" + " --- |" * len(rows[0])]
-        lines += ["| " + " | ".join(str(v) for v in r.values()) + " |" for r in rows]
-        (self.results / f"{name}.md").write_text("\n".join(lines) + "\n")
+        table = bench.markdown_table(list(rows[0]), [list(r.values()) for r in rows])
+        (self.results / f"{name}.md").write_text(table + "\n")
+
+    def earlier_results(self) -> dict:
+        """The results in this experiment's ``meta.json`` so far (for scripts that add to it)."""
+        meta = self.results / "meta.json"
+        return json.loads(meta.read_text())["results"] if meta.exists() else {}
 
     @property
     def script(self) -> str:

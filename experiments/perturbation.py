@@ -14,13 +14,13 @@ Writes ``<task>.csv``, ``<task>.md`` and ``meta.json`` into ``experiments/result
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from common import Experiment, parser
 
-from pixels2legs import ars, world
+from pixels2legs import ars, evaluate
 from pixels2legs.trainer import TrainConfig, trainer_for
 
 PARTS = ("LL", "HL", "all")
+SHOWN = ("mean_return", "fall_rate", "off_cliff_rate", "collision_rate", "success_rate")
 
 
 def main() -> None:
@@ -50,31 +50,26 @@ def measure(config: TrainConfig, noises: list[float]) -> tuple[list[dict], list[
         jax.vmap(trainer.unravel)(pop), norm, keys))
     keys = jax.random.split(jax.random.key(7), (directions, 1))
     deltas = jax.random.normal(jax.random.key(3), (directions, n))
-    low = trainer.ravel({"high": jax.tree.map(jnp.zeros_like, trainer.template["high"]),
-                         "low": jax.tree.map(jnp.ones_like, trainer.template["low"])}) > 0
-    masks = {"LL": low, "HL": ~low, "all": jnp.ones(n, bool)}
+    high = trainer.initial_state(config.seed, freeze_ll=True).trainable
+    masks = {"LL": ~high, "HL": high, "all": jnp.ones(n, bool)}
     centre = jnp.broadcast_to(state.theta, (directions, n))
     identity = ars.normalizer(state.obs)
     first = episodes(centre, identity, keys)
     fitted = ars.normalizer(ars.merge(state.obs, first.sums))
-    rows = [row("none", 0.0, "identity", first)]
+    rows = [row(config.task, "none", 0.0, "identity", first)]
     for noise in noises:
         for part in PARTS:
             for label, norm in (("identity", identity), ("fitted", fitted)):
                 population = state.theta + noise * deltas * masks[part]
-                rows.append(row(part, noise, label, episodes(population, norm, keys)))
+                rows.append(row(config.task, part, noise, label,
+                                episodes(population, norm, keys)))
     return rows, [round(float(x), 4) for x in fitted.std]
 
 
-def row(part: str, noise: float, normalizer: str, episodes) -> dict:
-    returns = np.asarray(episodes.returns).ravel()
-    reasons = np.asarray(episodes.reason).ravel()
+def row(task: str, part: str, noise: float, normalizer: str, episodes) -> dict:
+    summary = evaluate.summarize(task, episodes)
     return {"perturbed": part, "noise": noise, "normalizer": normalizer,
-            "mean_return": round(float(returns.mean()), 4),
-            "fell": round(float(np.mean(reasons == world.Reason.FELL)), 4),
-            "off_cliff": round(float(np.mean(reasons == world.Reason.OFF_CLIFF)), 4),
-            "collision": round(float(np.mean(reasons == world.Reason.COLLISION)), 4),
-            "time_limit": round(float(np.mean(reasons == world.Reason.TIME_LIMIT)), 4)}
+            **{key: round(summary[key], 4) for key in SHOWN}}
 
 
 if __name__ == "__main__":

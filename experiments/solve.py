@@ -16,7 +16,6 @@ command line that made it, so tasks run in separate calls (or on separate cards)
 """
 
 import dataclasses
-import json
 import shutil
 import time
 
@@ -105,16 +104,11 @@ def main() -> None:
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    results = earlier_results(exp)  # the other tasks' results stay, each with its card and date
+    results = exp.earlier_results()  # the other tasks' results stay, each with its card and date
     for task in args.tasks:
         result = solve(exp, task, args.chunk, args.minutes)
         results[task] = {**result, **machine(), "script": exp.script}
     exp.finish(results)
-
-
-def earlier_results(exp: Experiment) -> dict:
-    meta = exp.results / "meta.json"
-    return json.loads(meta.read_text())["results"] if meta.exists() else {}
 
 
 if __name__ == "__main__":
