@@ -2,10 +2,10 @@
 
 One sweep (one program) of every step size and noise, at the experiments' population or at
 ``--directions`` (top: half of them); the members of a seed start from the same policy and see
-the same worlds. Each member is then scored on 256 fresh worlds. Writes ``<label>.md`` (one row
-per setting), ``<label>.csv`` and ``<label>.png`` (every member's learning curve) and
-``<label>-sweep.png`` (the sweep's figure); the label is the task, with the number of directions
-where given.
+the same worlds. Each member, and each seed's starting policy, is then scored on 256 fresh
+worlds. Writes ``<label>.md`` (one row per setting, and the untrained row), ``<label>.csv`` and
+``<label>.png`` (every member's learning curve) and ``<label>-sweep.png`` (the sweep's figure);
+the label is the task, with the number of directions where given.
 
     python experiments/ars_tuning.py [--task goal] [--step-size 0.02 0.06] \\
         [--noise 0.02 0.05 0.12] [--seeds 0] [--directions 64] [--minutes 10] [--small]
@@ -38,9 +38,15 @@ def main() -> None:
     exp.curves(label, {member.name: [member] for member in members},
                f"{label}: ARS step size and noise")
     results = exp.earlier_results()  # the other labels' results stay
-    with (sweep_dir / "results.csv").open() as f:
-        results[label] = {**machine(), "script": exp.script, "members": list(csv.DictReader(f))}
+    results[label] = {**machine(), "script": exp.script,
+                      "members": read_csv(sweep_dir / "results.csv"),
+                      "untrained": read_csv(sweep_dir / "untrained.csv")}
     exp.finish(results)
+
+
+def read_csv(path) -> list[dict]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
 
 
 if __name__ == "__main__":

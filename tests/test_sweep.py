@@ -10,7 +10,7 @@ import pytest
 from conftest import TINY
 
 from pixels2legs import checkpoints, members, search, sweep, train
-from pixels2legs.trainer import TrainConfig
+from pixels2legs.trainer import TrainConfig, trainer_for
 
 GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
 
@@ -45,7 +45,7 @@ def test_every_member_is_a_run_directory(swept):
             assert [int(r) for r in _column(run_dir, "iteration")] == [1, 2]
             assert checkpoints.manager(run_dir).latest_step() == 2
     assert (swept / "sweep.png").stat().st_size > 10_000
-    assert (swept / "results.md").read_text().count("\n") == 2 + 2
+    assert (swept / "results.md").read_text().count("\n") == 2 + 2 + 1  # and the untrained row
 
 
 def _column(run_dir, name):
@@ -65,6 +65,24 @@ def test_same_seed_members_start_alike_and_part(swept):
     np.testing.assert_array_equal(theta(slow, 0), theta(fast, 0))
     assert not np.array_equal(theta(slow, 2), theta(fast, 2))
     assert not np.array_equal(theta(slow, 0), theta(member_dir(swept, 1, 0.02), 0))
+
+
+def test_untrained_rows_score_each_seeds_starting_policy(swept):
+    """untrained.csv scores what every member of a seed started from, on the members' worlds."""
+    dirs = [member_dir(swept, seed, step_size) for seed in (0, 1) for step_size in (0.02, 0.04)]
+    configs = [TrainConfig.from_dict(checkpoints.load_config_dict(d)) for d in dirs]
+    trainer = trainer_for(configs[0])
+    at_start = members.stack([checkpoints.state_from_tree(checkpoints.restore(d, 0), trainer.ravel)
+                              for d in dirs])
+    scored, _ = members.score_members(members.Members(configs, dirs, trainer, at_start), 2)
+    lines = (swept / members.UNTRAINED_FILE).read_text().splitlines()
+    fields, rows = lines[0].split(","), [dict(zip(lines[0].split(","), r.split(",")))
+                                         for r in lines[1:]]
+    assert [int(r["seed"]) for r in rows] == [0, 1] and "success_rate" in fields
+    for row, first in zip(rows, (scored[0], scored[2])):
+        assert float(row["mean_return"]) == pytest.approx(first["mean_return"], abs=1e-5)
+        assert float(row["mean_length"]) == first["mean_length"]
+    assert "| untrained | - | 2 |" in (swept / "results.md").read_text()
 
 
 def test_best_config_goes_back_into_train(swept):

@@ -7,8 +7,8 @@ compilation and give the accelerator M times the work of one run. Each member is
 directory under ``OUT/members/`` (config.json, progress.csv, TensorBoard, checkpoints), so
 ``evaluate``, ``render`` and ``train --resume`` work on it like on any run; members that share a
 seed start from the same policy and see the same worlds. ``run_sweep`` trains, scores every
-member's unperturbed policy on the same fresh worlds, and writes results.csv, results.md,
-sweep.png and best.json.
+member's unperturbed policy and every seed's starting policy (the untrained baseline) on the same
+fresh worlds, and writes results.csv, untrained.csv, results.md, sweep.png and best.json.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
 
 SWEEP_FILE = "sweep.json"
 RESULTS_FILE = "results.csv"
+UNTRAINED_FILE = "untrained.csv"
 BEST_FILE = "best.json"
 MEMBERS_DIR = "members"
 
@@ -217,12 +218,25 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
     return dataclasses.replace(members, states=states)
 
 
-def score_members(members: Members, episodes: int, seed: int = evaluate.EVALUATION_SEED):
-    """Each member's evaluation summary (``evaluate.summarize``) as a list of dicts."""
-    program = score_program(members.trainer, episodes, seed)
-    results = jax.device_get(program(members.states.theta, members.states.obs))
-    task = members.configs[0].task
-    return [evaluate.summarize(task, member(results, i)) for i in range(len(members.configs))]
+def starting_states(members: Members) -> tuple[list[int], ars.ARSState]:
+    """Every seed's starting policy (each member of that seed starts from it), stacked."""
+    seeds = sorted({c.seed for c in members.configs})
+    first = {seed: next(c for c in members.configs if c.seed == seed) for seed in seeds}
+    return seeds, stack([train.fresh_state(first[seed], members.trainer) for seed in seeds])
+
+
+def score_members(members: Members, episodes: int, seed: int = evaluate.EVALUATION_SEED
+                  ) -> tuple[list[dict], dict[int, dict]]:
+    """Each member's evaluation summary (``evaluate.summarize``), and each seed's starting
+    policy's (the untrained baseline, by seed): one program, the same fresh worlds."""
+    seeds, start = starting_states(members)
+    theta = jnp.concatenate([members.states.theta, start.theta])
+    obs = jax.tree.map(lambda a, b: jnp.concatenate([a, b]), members.states.obs, start.obs)
+    results = jax.device_get(score_program(members.trainer, episodes, seed)(theta, obs))
+    task, count = members.configs[0].task, len(members.configs)
+    summaries = [evaluate.summarize(task, member(results, i))
+                 for i in range(count + len(seeds))]
+    return summaries[:count], dict(zip(seeds, summaries[count:]))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -230,6 +244,7 @@ class SweepResult:
     rows: list[dict]  # one per member: its values, training return and evaluation summary
     best: TrainConfig  # the setting with the best mean score over seeds (seed: the first)
     best_score: float
+    untrained: dict[int, dict] = dataclasses.field(default_factory=dict)  # by seed
 
 
 def member_rows(members: Members, summaries: list[dict]) -> list[dict]:
@@ -270,11 +285,12 @@ def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
     members = train_members(members, base.iterations, minutes, quiet)
     if int(members.states.iteration[0]) < base.iterations:  # out of time: --resume goes on
         return SweepResult([], members.configs[0], math.nan)
-    rows = member_rows(members, score_members(members, eval_episodes))
+    summaries, untrained = score_members(members, eval_episodes)
+    rows = member_rows(members, summaries)
     best, score = best_setting(rows, members.configs)
-    write_results(out, rows, members)
+    write_results(out, rows, members, untrained)
     checkpoints.write_json(out / BEST_FILE, best.to_dict())
-    return SweepResult(rows, best, score)
+    return SweepResult(rows, best, score, untrained)
 
 
 def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
@@ -283,11 +299,14 @@ def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
             "eval_episodes": eval_episodes}
 
 
-def write_results(out: Path, rows: list[dict], members: Members) -> None:
+def write_results(out: Path, rows: list[dict], members: Members,
+                  untrained: dict[int, dict]) -> None:
     fields = list(rows[0])
     lines = [",".join(fields)] + [",".join(str(r[f]) for f in fields) for r in rows]
     (out / RESULTS_FILE).write_text("\n".join(lines) + "\n")
-    (out / "results.md").write_text(results_table(rows) + "\n")
+    baseline = [{"seed": seed, **summary} for seed, summary in untrained.items()]
+    progress.write_rows(out / UNTRAINED_FILE, baseline, list(baseline[0]))
+    (out / "results.md").write_text(results_table(rows, untrained) + "\n")
     c = members.configs[0]
     figures.draw_sweep(out / "sweep.png", rows, members.run_dirs,
                        f"{c.task} / {c.policy.kind} / HL {c.schedule.hl_period}: "
@@ -295,8 +314,9 @@ def write_results(out: Path, rows: list[dict], members: Members) -> None:
                        f"iterations, {len(rows)} members")
 
 
-def results_table(rows: list[dict]) -> str:
-    """One row per setting, best first: evaluation return and success over seeds."""
+def results_table(rows: list[dict], untrained: dict[int, dict] | None = None) -> str:
+    """One row per setting, best first: evaluation return and success over seeds; then the
+    seeds' starting policies on the same worlds, where given."""
     lines = ["| step size | noise | seeds | eval return (mean +- std over seeds) | "
              "success rate | training return |", "| --- | --- | --- | --- | --- | --- |"]
     groups = sorted(by_setting(rows).items(),
@@ -306,6 +326,11 @@ def results_table(rows: list[dict]) -> str:
         lines.append(f"| {step_size:g} | {noise:g} | {len(group)} | {np.mean(returns):.3f} +- "
                      f"{np.std(returns):.3f} | {np.mean([r['success_rate'] for r in group]):.2f}"
                      f" | {np.mean([r['train_return'] for r in group]):.3f} |")
+    if untrained:
+        returns = [s["mean_return"] for s in untrained.values()]
+        lines.append(f"| untrained | - | {len(returns)} | {np.mean(returns):.3f} +- "
+                     f"{np.std(returns):.3f} | "
+                     f"{np.mean([s['success_rate'] for s in untrained.values()]):.2f} | - |")
     return "\n".join(lines)
 
 

@@ -13,11 +13,13 @@ config.json, progress.csv, TensorBoard scalars and checkpoints), so ``evaluate``
 ``train --resume`` work on it like on any run; members that share a seed start from the same
 policy and see the same worlds.
 
-After the last iteration every member's unperturbed policy is evaluated on the same
-``--eval-episodes`` fresh worlds. The sweep writes ``results.csv`` (one row per member),
-``results.md`` (one row per setting, mean and spread over seeds), ``sweep.png`` (learning curves
-and the score over step size and noise) and ``best.json``, the config of the setting with the best
-mean score, which ``python -m pixels2legs.train --config best.json`` accepts.
+After the last iteration every member's unperturbed policy, and every seed's starting policy
+(the untrained baseline), is evaluated on the same ``--eval-episodes`` fresh worlds. The sweep
+writes ``results.csv`` (one row per member), ``untrained.csv`` (one row per seed),
+``results.md`` (one row per setting, mean and spread over seeds, and the untrained row),
+``sweep.png`` (learning curves and the score over step size and noise) and ``best.json``, the
+config of the setting with the best mean score, which ``python -m pixels2legs.train --config
+best.json`` accepts.
 
 ``--search N`` tunes what changes array shapes, the numbers of directions and of top directions,
 with Gaussian-process bandit search (GP-UCB from the ``bayesian-optimization`` library, as the
@@ -157,7 +159,7 @@ def execute(plan: Plan, resume: bool, minutes: float | None, quiet: bool) -> Tra
                        quiet)
     if not result.rows:
         return None
-    print(results_table(result.rows))
+    print(results_table(result.rows, result.untrained))
     return result.best
 
 

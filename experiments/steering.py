@@ -1,0 +1,78 @@
+"""Can a linear LL steer the trot? Constant offsets on the motor targets, on flat ground.
+
+The LL is one linear layer, so a latent command held for a while adds a constant to its outputs:
+to the PMTG parameters (frequency, intensity and height, the same for every leg, which cannot
+turn the robot) and to the 12 motor residuals. This adds constant residuals of a few patterns
+(left legs against right, all legs, front against rear) on each joint to the nominal open-loop
+trot, and measures after ``--seconds`` how far the heading turned, how far the trunk went
+along the start heading, and whether the robot stayed up. No training, MJX on flat ground.
+
+    python experiments/steering.py [--seconds 4] [--offsets -0.25 -0.1 0.1 0.25] [--small]
+
+Writes ``steering.csv``, ``steering.md`` and ``meta.json`` into
+``experiments/results/steering/``.
+"""
+
+import math
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from common import Experiment, parser
+from mujoco import mjx
+
+from pixels2legs import pmtg, policy, robot, sim
+
+PATTERNS = {"left + / right -": (-1, 1, -1, 1),  # legs FR, FL, RR, RL
+            "all legs": (1, 1, 1, 1),
+            "front + / rear -": (1, 1, -1, -1)}
+UPRIGHT = 0.25  # m: a trunk lower than this at any time has fallen
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--seconds", type=float, default=4.0)
+    p.add_argument("--offsets", type=float, nargs="+", default=[-0.25, -0.1, 0.1, 0.25],
+                   help="rad; the LL's largest residual is policy.RESIDUAL_SCALE")
+    args = p.parse_args()
+    exp = Experiment("steering", args)
+    seconds = 0.2 if args.small else args.seconds
+    cases = [("none", "", 0.0)] + [(joint, pattern, size) for joint in robot.LEG_JOINTS
+                                   for pattern in PATTERNS for size in args.offsets]
+    rows = [{"joint": joint, "pattern": pattern, "offset_rad": size, **result}
+            for (joint, pattern, size), result in zip(cases, walk(cases, seconds))]
+    exp.table("steering", rows)
+    exp.finish({"seconds": seconds, "residual_scale": policy.RESIDUAL_SCALE, "rows": rows})
+
+
+def offset(joint: str, pattern: str, size: float) -> np.ndarray:
+    """The 12 motor offsets (documented order) of one case."""
+    out = np.zeros(robot.NUM_MOTORS)
+    if joint != "none":
+        column = robot.LEG_JOINTS.index(joint)
+        for leg, sign in enumerate(PATTERNS[pattern]):
+            out[leg * len(robot.LEG_JOINTS) + column] = sign * size
+    return out
+
+
+def walk(cases, seconds: float) -> list[dict]:
+    """Every case's trot from the standing pose, one vmapped MJX rollout."""
+    model = robot.load()
+    mx, dt = mjx.put_model(model), float(model.opt.timestep)
+    steps = max(1, round(seconds / dt))
+    trot = sim.pmtg_targets(pmtg.make_params(**pmtg.NOMINAL), steps, dt)
+    offsets = jnp.asarray(np.stack([offset(*case) for case in cases]), jnp.float32)
+    start = sim.standing_data(model, mx)
+
+    def one(extra):
+        data, record = sim.rollout(mx, start, trot + extra)
+        return robot.trunk_xy(data), robot.trunk_yaw(data), jnp.min(record.trunk_position[:, 2])
+
+    xy, yaw, lowest = jax.device_get(jax.jit(jax.vmap(one))(offsets))
+    return [{"turned_deg": round(math.degrees(float(y)), 1), "forward_m": round(float(p[0]), 2),
+             "sideways_m": round(float(p[1]), 2), "stayed_up": bool(z > UPRIGHT)}
+            for p, y, z in zip(xy, yaw, lowest)]
+
+
+if __name__ == "__main__":
+    main()
