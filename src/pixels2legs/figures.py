@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 X_AXES = {"iteration": "ARS iteration", "episodes": "training episodes",
-          "env_steps": "env steps (millions)"}
+          "env_steps": "env steps (millions)", "seconds": "training time (s, compilation apart)"}
 
 
 def curve(run_dir: Path, x: str = "episodes", y: str = "mean_return"):
@@ -28,6 +28,8 @@ def curve(run_dir: Path, x: str = "episodes", y: str = "mean_return"):
         return iteration, values
     if x == "env_steps":
         return np.array([float(r["env_steps"]) for r in rows]) / 1e6, values
+    if x == "seconds":
+        return np.cumsum([float(r["seconds"]) for r in rows]), values
     config = TrainConfig.from_dict(checkpoints.load_config_dict(Path(run_dir)))
     return iteration * config.ars.population * config.ars.episodes, values
 
