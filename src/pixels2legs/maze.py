@@ -159,7 +159,10 @@ class Maze(tasks.Task):
         return jnp.concatenate([relative, jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])])
 
     def collided(self, data, w) -> jax.Array:
-        xy, yaw = robot.trunk_xy(data), robot.trunk_yaw(data)
+        return self.touches(robot.trunk_xy(data), robot.trunk_yaw(data), w)
+
+    def touches(self, xy, yaw, w: World) -> jax.Array:
+        """Whether the robot's footprint at ``xy`` facing ``yaw`` touches a pillar or a wall."""
         half = jnp.asarray(self.config.footprint)
         hits = jax.vmap(footprint_hits_box, (None, None, None, 0, None))(
             xy, yaw, half, w.geom_pos[self.pillars, :2], self.config.pillar_size / 2)
