@@ -11,10 +11,11 @@ the label is the task, with the number of directions where given.
         [--noise 0.02 0.05 0.12] [--seeds 0] [--directions 64] [--minutes 10] [--small]
 """
 
-import csv
 import shutil
 
 from common import Experiment, machine, parser
+
+from pixels2legs import members, progress
 
 
 def main() -> None:
@@ -31,22 +32,17 @@ def main() -> None:
     if args.directions is not None and not args.small:
         options += ["--directions", str(args.directions), "--top", str(args.directions // 2)]
         label = f"{args.task}-{args.directions}"
-    members = exp.seeds(label, options, seeds=args.seeds)
-    sweep_dir = members[0].parent.parent
+    runs = exp.seeds(label, options, seeds=args.seeds)
+    sweep_dir = runs[0].parent.parent
     shutil.copy(sweep_dir / "results.md", exp.results / f"{label}.md")
     shutil.copy(sweep_dir / "sweep.png", exp.results / f"{label}-sweep.png")
-    exp.curves(label, {member.name: [member] for member in members},
+    exp.curves(label, {run.name: [run] for run in runs},
                f"{label}: ARS step size and noise")
     results = exp.earlier_results()  # the other labels' results stay
     results[label] = {**machine(), "script": exp.script,
-                      "members": read_csv(sweep_dir / "results.csv"),
-                      "untrained": read_csv(sweep_dir / "untrained.csv")}
+                      "members": progress.read_rows(sweep_dir / members.RESULTS_FILE),
+                      "untrained": progress.read_rows(sweep_dir / members.UNTRAINED_FILE)}
     exp.finish(results)
-
-
-def read_csv(path) -> list[dict]:
-    with path.open() as f:
-        return list(csv.DictReader(f))
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ from pathlib import Path
 import jax
 import matplotlib
 
-from pixels2legs import bench, checkpoints, compile_cache, figures, progress, sweep
+from pixels2legs import bench, checkpoints, compile_cache, figures, members, progress, sweep
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -165,12 +165,12 @@ def machine() -> dict:
 
 
 def members_of(sweep_dir: Path) -> list[Path]:
-    return sorted((sweep_dir / "members").iterdir())
+    return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
 
 
 def trained_minutes(sweep_dir: Path) -> float:
     """The iterations' wall-clock time so far (the members train together: the first's log)."""
-    if not (sweep_dir / "members").is_dir() or not members_of(sweep_dir):
+    if not (sweep_dir / members.MEMBERS_DIR).is_dir() or not members_of(sweep_dir):
         return 0.0
     rows = progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
     return sum(float(r["seconds"]) for r in rows) / 60.0
@@ -201,8 +201,7 @@ def summary(run_dirs: list[Path]) -> dict:
 def evaluations(run_dirs: list[Path]) -> list[dict]:
     """The sweep's own evaluation rows (256 fresh worlds each) of these members."""
     sweep_dir = run_dirs[0].parent.parent
-    with (sweep_dir / "results.csv").open() as f:
-        rows = list(csv.DictReader(f))
+    rows = progress.read_rows(sweep_dir / members.RESULTS_FILE)
     names = {d.name for d in run_dirs}
     return [r for r in rows if r["member"] in names]
 

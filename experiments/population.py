@@ -16,11 +16,9 @@ iteration, evaluation return and success, the untrained return) and ``<task>.png
 population's training return against training time) into ``experiments/results/population/``.
 """
 
-import csv
-
 from common import Experiment, evaluations, mean_of, parser
 
-from pixels2legs import checkpoints, progress
+from pixels2legs import checkpoints, members, progress
 
 
 def main() -> None:
@@ -51,8 +49,7 @@ def population_row(directions: int, run_dirs) -> dict:
     iterations = [progress.read_rows(d / progress.CSV_FILE) for d in run_dirs]
     seconds = [float(r["seconds"]) for rows in iterations for r in rows]
     scored = evaluations(run_dirs)
-    with (run_dirs[0].parent.parent / "untrained.csv").open() as f:
-        untrained = list(csv.DictReader(f))
+    untrained = progress.read_rows(run_dirs[0].parent.parent / members.UNTRAINED_FILE)
     episodes = checkpoints.load_config_dict(run_dirs[0])["ars"]["episodes"]
     return {"directions": directions, "envs": 2 * directions * episodes,
             "iterations": len(iterations[0]),
