@@ -46,13 +46,13 @@ def main() -> None:
 
 def population_row(directions: int, run_dirs) -> dict:
     """One population's speed and scores (means over its seeds)."""
-    iterations = [progress.read_rows(d / progress.CSV_FILE) for d in run_dirs]
-    seconds = [float(r["seconds"]) for rows in iterations for r in rows]
+    logs = [progress.read_rows(d / progress.CSV_FILE) for d in run_dirs]
+    seconds = [float(r["seconds"]) for log in logs for r in log]
     scored = evaluations(run_dirs)
     untrained = progress.read_rows(run_dirs[0].parent.parent / members.UNTRAINED_FILE)
     episodes = checkpoints.load_config_dict(run_dirs[0])["ars"]["episodes"]
     return {"directions": directions, "envs": 2 * directions * episodes,
-            "iterations": len(iterations[0]),
+            "iterations": len(logs[0]),
             "seconds_per_iteration": round(sum(seconds) / len(seconds), 2),
             "eval_return": round(mean_of(scored, "mean_return"), 3),
             "success_rate": round(mean_of(scored, "success_rate"), 3),
