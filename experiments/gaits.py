@@ -1,0 +1,117 @@
+"""How fast the open-loop trot walks in the tasks' own worlds, at other PMTG settings.
+
+A zero LL runs the ``pmtg.NOMINAL`` trot. The cliff's threshold (a mean return of 8.0 in a 12 s
+episode) needs at least 0.67 m/s along x from start to end, and goal finding needs 7.3 m in 12 s.
+This runs the open-loop TG at a grid of frequencies and intensities (height as nominal) in fresh
+worlds of each task, through the task's own reset, step and termination, and reports how many
+episodes are still up after ``--seconds``, how they ended, and the mean speed of the task's
+progress (cliff: x; maze: distance from the start). Then, on flat ground, the same trots started
+at a few headings: the ground is the same in every direction, so only the simulation's own
+direction dependence (its friction pyramid is aligned with the world's axes) can tell them apart.
+No policy, no training.
+
+    python experiments/gaits.py [--tasks cliff maze] [--seconds 6] [--worlds 8] \\
+        [--frequency 2 2.5 3] [--intensity 0.2 0.3 0.4 0.5] [--headings 0 0.1 0.2 0.4] [--small]
+
+Writes ``gaits.csv``, ``gaits.md``, ``headings.csv``, ``headings.md`` and ``meta.json`` into
+``experiments/results/gaits/``.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from common import Experiment, parser
+
+from mujoco import mjx
+
+from pixels2legs import pmtg, robot, sim, tasks, world
+from pixels2legs.world import Reason
+
+
+def main() -> None:
+    p = parser(__doc__)
+    p.add_argument("--tasks", nargs="+", default=["cliff", "maze"])
+    p.add_argument("--seconds", type=float, default=6.0)
+    p.add_argument("--worlds", type=int, default=8)
+    p.add_argument("--frequency", type=float, nargs="+", default=[2.0, 2.5, 3.0])
+    p.add_argument("--intensity", type=float, nargs="+", default=[0.2, 0.3, 0.4, 0.5])
+    p.add_argument("--headings", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.4],
+                   help="rad; start headings of the flat-ground runs")
+    args = p.parse_args()
+    exp = Experiment("gaits", args)
+    seconds, worlds = (0.1, 2) if args.small else (args.seconds, args.worlds)
+    settings = [(f, i) for f in args.frequency for i in args.intensity]
+    rows = [{"task": name, "frequency_hz": f, "intensity": i, **result}
+            for name in args.tasks
+            for (f, i), result in zip(settings, walk(tasks.make(name), settings, seconds,
+                                                     worlds))]
+    exp.table("gaits", rows)
+    trots = [(pmtg.NOMINAL["frequency"], i) for i in sorted({pmtg.NOMINAL["intensity"], 0.5})]
+    flat = [{"frequency_hz": f, "intensity": i, "heading_rad": h, **result}
+            for (f, i), results in zip(trots, (on_flat(f, i, args.headings, seconds)
+                                               for f, i in trots))
+            for h, result in zip(args.headings, results)]
+    exp.table("headings", flat)
+    exp.finish({"seconds": seconds, "worlds": worlds, "nominal": pmtg.NOMINAL, "rows": rows,
+                "headings": flat})
+
+
+def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:
+    """Each setting's open-loop trot in the same ``worlds`` fresh worlds (one program)."""
+    dt = float(task.model.opt.timestep)
+    steps = max(1, round(seconds / dt))
+    keys = jax.random.split(jax.random.key(0), worlds)
+    height = pmtg.NOMINAL["height"]
+
+    @jax.jit
+    def episodes(targets):
+        def one(key):
+            def advance(state, target):
+                state = task.step(state, target)
+                return state, jnp.max(jnp.abs(robot.roll_pitch(state.data)))
+
+            state, tilt = jax.lax.scan(advance, task.reset(key), targets)
+            return state.metrics.reason, state.step, state.metrics.progress, jnp.max(tilt)
+
+        return jax.vmap(one)(keys)
+
+    rows = []
+    for frequency, intensity in settings:
+        targets = sim.pmtg_targets(pmtg.make_params(frequency, intensity, height), steps, dt)
+        reason, length, progress, tilt = jax.device_get(episodes(targets))
+        rows.append(summary(reason, length * dt, progress, tilt))
+    return rows
+
+
+def on_flat(frequency: float, intensity: float, headings, seconds: float) -> list[dict]:
+    """One trot on flat ground from each start heading: its largest roll and whether it fell."""
+    model = robot.load()
+    mx, dt = mjx.put_model(model), float(model.opt.timestep)
+    params = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
+    targets = sim.pmtg_targets(params, max(1, round(seconds / dt)), dt)
+    start = sim.standing_data(model, mx)
+
+    def one(yaw):
+        data = mjx.forward(mx, start.replace(qpos=start.qpos.at[3:7].set(world.heading_quat(yaw))))
+        _, record = sim.rollout(mx, data, targets)
+        tilt = jnp.max(jnp.abs(record.roll_pitch), axis=0)
+        return tilt, jnp.min(record.trunk_position[:, 2])
+
+    tilt, lowest = jax.device_get(jax.jit(jax.vmap(one))(jnp.asarray(headings, jnp.float32)))
+    return [{"max_roll_rad": round(float(t[0]), 3), "max_pitch_rad": round(float(t[1]), 3),
+             "stayed_up": bool(z > world.MIN_TRUNK_HEIGHT and t.max() <= world.MAX_TILT)}
+            for t, z in zip(tilt, lowest)]
+
+
+def summary(reason, seconds, progress, tilt) -> dict:
+    up = (reason == Reason.RUNNING) | (reason == Reason.TIME_LIMIT)
+    share = {name: round(float(np.mean(reason == code)), 3) for name, code in
+             (("fell", Reason.FELL), ("off_cliff", Reason.OFF_CLIFF),
+              ("collision", Reason.COLLISION))}
+    return {"still_up": round(float(np.mean(up)), 3), **share,
+            "speed_m_per_s": round(float(np.mean(progress / seconds)), 3),
+            "median_max_tilt_rad": round(float(np.median(tilt)), 3)}
+
+
+if __name__ == "__main__":
+    main()
