@@ -8,17 +8,20 @@ episodes are still up after ``--seconds``, how they ended, and the mean speed of
 progress (cliff: x; maze: distance from the start). Then, on flat ground, the same trots started
 at a few headings: the ground is the same in every direction, so only the simulation's own
 direction dependence (its friction pyramid is aligned with the world's axes) can tell them apart.
-No policy, no training.
+``--cone`` and ``--solver-iterations`` change the flat runs' contact model, to see how much their
+balance owes to it. No policy, no training.
 
     python experiments/gaits.py [--tasks cliff maze] [--seconds 6] [--worlds 8] \\
-        [--frequency 2 2.5 3] [--intensity 0.2 0.3 0.4 0.5] [--headings 0 0.1 0.2 0.4] [--small]
+        [--frequency 2 2.5 3] [--intensity 0.2 0.3 0.4 0.5] [--headings 0 0.1 0.2 0.4] \\
+        [--cone pyramidal] [--solver-iterations 1] [--small]
 
 Writes ``gaits.csv``, ``gaits.md``, ``headings.csv``, ``headings.md`` and ``meta.json`` into
-``experiments/results/gaits/``.
+``experiments/results/gaits/`` (with another contact model: ``headings-<cone>-<iterations>.*``).
 """
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
 from common import Experiment, parser
 
@@ -37,23 +40,30 @@ def main() -> None:
     p.add_argument("--intensity", type=float, nargs="+", default=[0.2, 0.3, 0.4, 0.5])
     p.add_argument("--headings", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.4],
                    help="rad; start headings of the flat-ground runs")
+    p.add_argument("--cone", choices=["pyramidal", "elliptic"], default=None,
+                   help="friction cone of the flat runs alone (default: the model's)")
+    p.add_argument("--solver-iterations", type=int, default=None,
+                   help="solver iterations of the flat runs alone (default: the model's)")
     args = p.parse_args()
     exp = Experiment("gaits", args)
     seconds, worlds = (0.1, 2) if args.small else (args.seconds, args.worlds)
-    settings = [(f, i) for f in args.frequency for i in args.intensity]
-    rows = [{"task": name, "frequency_hz": f, "intensity": i, **result}
-            for name in args.tasks
-            for (f, i), result in zip(settings, walk(tasks.make(name), settings, seconds,
-                                                     worlds))]
-    exp.table("gaits", rows)
+    results = exp.earlier_results()
+    model, name = flat_model(args.cone, args.solver_iterations)
+    if name == "headings":  # the tasks' grid runs with the tasks' own contact model
+        settings = [(f, i) for f in args.frequency for i in args.intensity]
+        rows = [{"task": task, "frequency_hz": f, "intensity": i, **result}
+                for task in args.tasks
+                for (f, i), result in zip(settings, walk(tasks.make(task), settings, seconds,
+                                                         worlds))]
+        exp.table("gaits", rows)
+        results.update(seconds=seconds, worlds=worlds, nominal=pmtg.NOMINAL, rows=rows)
     trots = [(pmtg.NOMINAL["frequency"], i) for i in sorted({pmtg.NOMINAL["intensity"], 0.5})]
-    flat = [{"frequency_hz": f, "intensity": i, "heading_rad": h, **result}
-            for (f, i), results in zip(trots, (on_flat(f, i, args.headings, seconds)
-                                               for f, i in trots))
-            for h, result in zip(args.headings, results)]
-    exp.table("headings", flat)
-    exp.finish({"seconds": seconds, "worlds": worlds, "nominal": pmtg.NOMINAL, "rows": rows,
-                "headings": flat})
+    results[name] = [{"frequency_hz": f, "intensity": i, "heading_rad": h, **result}
+                     for f, i in trots
+                     for h, result in zip(args.headings,
+                                          on_flat(model, f, i, args.headings, seconds))]
+    exp.table(name, results[name])
+    exp.finish(results)
 
 
 def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:
@@ -83,9 +93,24 @@ def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:
     return rows
 
 
-def on_flat(frequency: float, intensity: float, headings, seconds: float) -> list[dict]:
-    """One trot on flat ground from each start heading: its largest roll and whether it fell."""
+def flat_model(cone: str | None, iterations: int | None) -> tuple[mujoco.MjModel, str]:
+    """The flat-ground model with its friction cone and solver iterations as asked, and the
+    name of its table: ``headings``, or ``headings-<cone>-<iterations>`` for another model."""
     model = robot.load()
+    if cone is None and iterations is None:
+        return model, "headings"
+    if cone is not None:
+        model.opt.cone = getattr(mujoco.mjtCone, f"mjCONE_{cone.upper()}")
+    if iterations is not None:
+        model.opt.iterations = iterations
+    cone_name = mujoco.mjtCone(model.opt.cone).name.removeprefix("mjCONE_").lower()
+    return model, f"headings-{cone_name}-{model.opt.iterations}"
+
+
+def on_flat(model: mujoco.MjModel, frequency: float, intensity: float, headings,
+            seconds: float) -> list[dict]:
+    """One trot on flat ground from each start heading: its largest roll and pitch, how far
+    the trunk got from the start, and whether it stayed up."""
     mx, dt = mjx.put_model(model), float(model.opt.timestep)
     params = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
     targets = sim.pmtg_targets(params, max(1, round(seconds / dt)), dt)
@@ -93,14 +118,16 @@ def on_flat(frequency: float, intensity: float, headings, seconds: float) -> lis
 
     def one(yaw):
         data = mjx.forward(mx, start.replace(qpos=start.qpos.at[3:7].set(world.heading_quat(yaw))))
-        _, record = sim.rollout(mx, data, targets)
+        end, record = sim.rollout(mx, data, targets)
         tilt = jnp.max(jnp.abs(record.roll_pitch), axis=0)
-        return tilt, jnp.min(record.trunk_position[:, 2])
+        return tilt, jnp.min(record.trunk_position[:, 2]), jnp.linalg.norm(robot.trunk_xy(end))
 
-    tilt, lowest = jax.device_get(jax.jit(jax.vmap(one))(jnp.asarray(headings, jnp.float32)))
+    tilt, lowest, distance = jax.device_get(
+        jax.jit(jax.vmap(one))(jnp.asarray(headings, jnp.float32)))
     return [{"max_roll_rad": round(float(t[0]), 3), "max_pitch_rad": round(float(t[1]), 3),
+             "distance_m": round(float(d), 2),
              "stayed_up": bool(z > world.MIN_TRUNK_HEIGHT and t.max() <= world.MAX_TILT)}
-            for t, z in zip(tilt, lowest)]
+            for t, z, d in zip(tilt, lowest, distance)]
 
 
 def summary(reason, seconds, progress, tilt) -> dict:
