@@ -5,9 +5,10 @@ episode) needs at least 0.67 m/s along x from start to end, and goal finding nee
 This runs the open-loop TG at a grid of frequencies and intensities (height as nominal) in fresh
 worlds of each task, through the task's own reset, step and termination, and reports how many
 episodes are still up after ``--seconds``, how they ended, and the mean speed of the task's
-progress (cliff: x; maze: distance from the start). Then, on flat ground, the same trots started
-at a few headings: the ground is the same in every direction, so only the simulation's own
-direction dependence (its friction pyramid is aligned with the world's axes) can tell them apart.
+progress (cliff: x; maze: distance from the start). Then, on flat ground, the nominal trot and
+the same trot at intensity 0.5 start from a few headings: the ground is the same in every
+direction, so only the simulation's own direction dependence (its friction pyramid is aligned
+with the world's axes) can tell those runs apart.
 ``--cone`` and ``--solver-iterations`` change the flat runs' contact model, to see how much their
 balance owes to it. No policy, no training.
 
@@ -24,11 +25,12 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 from common import Experiment, parser
-
 from mujoco import mjx
 
 from pixels2legs import pmtg, robot, sim, tasks, world
 from pixels2legs.world import Reason
+
+FAST = 0.5  # the intensity of the fast trot that the flat runs set beside the nominal one
 
 
 def main() -> None:
@@ -57,12 +59,14 @@ def main() -> None:
                                                          worlds))]
         exp.table("gaits", rows)
         results.update(seconds=seconds, worlds=worlds, nominal=pmtg.NOMINAL, rows=rows)
-    trots = [(pmtg.NOMINAL["frequency"], i) for i in sorted({pmtg.NOMINAL["intensity"], 0.5})]
+        results.setdefault("scripts", {})["gaits"] = exp.script
+    trots = [(pmtg.NOMINAL["frequency"], i) for i in (pmtg.NOMINAL["intensity"], FAST)]
     results[name] = [{"frequency_hz": f, "intensity": i, "heading_rad": h, **result}
                      for f, i in trots
                      for h, result in zip(args.headings,
                                           on_flat(model, f, i, args.headings, seconds))]
     exp.table(name, results[name])
+    results.setdefault("scripts", {})[name] = exp.script
     exp.finish(results)
 
 
