@@ -61,10 +61,7 @@ def main() -> None:
         results.update(seconds=seconds, worlds=worlds, nominal=pmtg.NOMINAL, rows=rows)
         results.setdefault("scripts", {})["gaits"] = exp.script
     trots = [(pmtg.NOMINAL["frequency"], i) for i in (pmtg.NOMINAL["intensity"], FAST)]
-    results[name] = [{"frequency_hz": f, "intensity": i, "heading_rad": h, **result}
-                     for f, i in trots
-                     for h, result in zip(args.headings,
-                                          on_flat(model, f, i, args.headings, seconds))]
+    results[name] = on_flat(model, trots, args.headings, seconds)
     exp.table(name, results[name])
     results.setdefault("scripts", {})[name] = exp.script
     exp.finish(results)
@@ -111,27 +108,36 @@ def flat_model(cone: str | None, iterations: int | None) -> tuple[mujoco.MjModel
     return model, f"headings-{cone_name}-{model.opt.iterations}"
 
 
-def on_flat(model: mujoco.MjModel, frequency: float, intensity: float, headings,
-            seconds: float) -> list[dict]:
-    """One trot on flat ground from each start heading: its largest roll and pitch, how far
-    the trunk got from the start, and whether it stayed up."""
+def on_flat(model: mujoco.MjModel, trots, headings, seconds: float) -> list[dict]:
+    """Each (frequency, intensity) trot on flat ground from each start heading (one program):
+    its largest roll and pitch, how far the trunk got from the start, and whether it stayed up."""
     mx, dt = mjx.put_model(model), float(model.opt.timestep)
-    params = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
-    targets = sim.pmtg_targets(params, max(1, round(seconds / dt)), dt)
+    steps = max(1, round(seconds / dt))
     start = sim.standing_data(model, mx)
+    yaws = jnp.asarray(headings, jnp.float32)
 
-    def one(yaw):
-        data = mjx.forward(mx, start.replace(qpos=start.qpos.at[3:7].set(world.heading_quat(yaw))))
-        end, record = sim.rollout(mx, data, targets)
-        tilt = jnp.max(jnp.abs(record.roll_pitch), axis=0)
-        return tilt, jnp.min(record.trunk_position[:, 2]), jnp.linalg.norm(robot.trunk_xy(end))
+    @jax.jit
+    def from_each_heading(targets):
+        def one(yaw):
+            turned = start.replace(qpos=start.qpos.at[3:7].set(world.heading_quat(yaw)))
+            end, record = sim.rollout(mx, mjx.forward(mx, turned), targets)
+            tilt = jnp.max(jnp.abs(record.roll_pitch), axis=0)
+            return (tilt, jnp.min(record.trunk_position[:, 2]),
+                    jnp.linalg.norm(robot.trunk_xy(end)))
 
-    tilt, lowest, distance = jax.device_get(
-        jax.jit(jax.vmap(one))(jnp.asarray(headings, jnp.float32)))
-    return [{"max_roll_rad": round(float(t[0]), 3), "max_pitch_rad": round(float(t[1]), 3),
-             "distance_m": round(float(d), 2),
-             "stayed_up": bool(z > world.MIN_TRUNK_HEIGHT and t.max() <= world.MAX_TILT)}
-            for t, z, d in zip(tilt, lowest, distance)]
+        return jax.vmap(one)(yaws)
+
+    rows = []
+    for frequency, intensity in trots:
+        params = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
+        tilt, lowest, distance = jax.device_get(
+            from_each_heading(sim.pmtg_targets(params, steps, dt)))
+        rows += [{"frequency_hz": frequency, "intensity": intensity, "heading_rad": h,
+                  "max_roll_rad": round(float(t[0]), 3), "max_pitch_rad": round(float(t[1]), 3),
+                  "distance_m": round(float(d), 2),
+                  "stayed_up": bool(z > world.MIN_TRUNK_HEIGHT and t.max() <= world.MAX_TILT)}
+                 for h, t, z, d in zip(headings, tilt, lowest, distance)]
+    return rows
 
 
 def summary(reason, seconds, progress, tilt) -> dict:
