@@ -67,12 +67,13 @@ def main() -> None:
     exp.finish(results)
 
 
-def reflex(data, gains: jax.Array) -> jax.Array:
-    """The 12 motor residuals of the balance reflex with gains (kp, kd)."""
+def reflex(data, gains: jax.Array, offset=0.0) -> jax.Array:
+    """The 12 motor residuals of the balance reflex with gains (kp, kd) plus a constant
+    ``offset``, clipped as the LL's residuals are."""
     tilt = gains[0] * robot.roll_pitch(data) + gains[1] * robot.roll_pitch_rate(data)
     extension = tilt[0] * RIGHT_SIDE + tilt[1] * FRONT
     per_leg = jnp.stack([jnp.zeros(4), -0.5 * extension, extension], axis=-1)
-    return jnp.clip(per_leg.reshape(-1), -policy.RESIDUAL_SCALE, policy.RESIDUAL_SCALE)
+    return jnp.clip(per_leg.reshape(-1) + offset, -policy.RESIDUAL_SCALE, policy.RESIDUAL_SCALE)
 
 
 def walk_with_reflex(task: tasks.Task, gaits, gains, seconds: float, worlds: int) -> list[dict]:

@@ -6,11 +6,15 @@ turn the robot) and to the 12 motor residuals. This adds constant residuals of a
 (left legs against right, all legs, front against rear) on each joint to the nominal open-loop
 trot, and measures after ``--seconds`` how far the heading turned, how far the trunk went
 along the start heading, and whether the robot stayed up. No training, MJX on flat ground.
+``--gait`` runs another trot instead of the nominal one, and ``--reflex KP KD`` adds the balance
+reflex of ``balance.py`` to it (with the offsets: both are what a linear LL could hold).
 
-    python experiments/steering.py [--seconds 4] [--offsets -0.25 -0.1 0.1 0.25] [--small]
+    python experiments/steering.py [--seconds 4] [--offsets -0.25 -0.1 0.1 0.25] \\
+        [--gait 2.5:0.3] [--reflex 0 0] [--small]
 
 Writes ``steering.csv``, ``steering.md`` and ``meta.json`` into
-``experiments/results/steering/``.
+``experiments/results/steering/``; another gait or reflex writes
+``steering-<hz>-<intensity>-reflex-<kp>-<kd>.*``.
 """
 
 import math
@@ -18,6 +22,7 @@ import math
 import jax
 import jax.numpy as jnp
 import numpy as np
+from balance import reflex
 from common import Experiment, parser
 from mujoco import mjx
 
@@ -34,15 +39,34 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--offsets", type=float, nargs="+", default=[-0.25, -0.1, 0.1, 0.25],
                    help="rad; the LL's largest residual is policy.RESIDUAL_SCALE")
+    p.add_argument("--gait", default=f"{pmtg.NOMINAL['frequency']}:{pmtg.NOMINAL['intensity']}",
+                   metavar="HZ:INTENSITY", help="the trot (height as nominal)")
+    p.add_argument("--reflex", type=float, nargs=2, default=[0.0, 0.0], metavar=("KP", "KD"),
+                   help="gains of balance.py's reflex, added to every case")
     args = p.parse_args()
     exp = Experiment("steering", args)
     seconds = 0.2 if args.small else args.seconds
+    frequency, intensity = (float(v) for v in args.gait.split(":"))
+    gait = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
     cases = [("none", "", 0.0)] + [(joint, pattern, size) for joint in robot.LEG_JOINTS
                                    for pattern in PATTERNS for size in args.offsets]
     rows = [{"joint": joint, "pattern": pattern, "offset_rad": size, **result}
-            for (joint, pattern, size), result in zip(cases, walk(cases, seconds))]
-    exp.table("steering", rows)
-    exp.finish({"seconds": seconds, "residual_scale": policy.RESIDUAL_SCALE, "rows": rows})
+            for (joint, pattern, size), result in zip(cases, walk(cases, seconds, gait,
+                                                                  args.reflex))]
+    name = table_name(frequency, intensity, args.reflex)
+    exp.table(name, rows)
+    results = exp.earlier_results()
+    results.update(seconds=seconds, residual_scale=policy.RESIDUAL_SCALE)
+    results[name] = rows
+    results.setdefault("scripts", {})[name] = exp.script
+    exp.finish(results)
+
+
+def table_name(frequency: float, intensity: float, gains) -> str:
+    if (frequency, intensity) == (pmtg.NOMINAL["frequency"], pmtg.NOMINAL["intensity"]) \
+            and not any(gains):
+        return "steering"
+    return f"steering-{frequency:g}-{intensity:g}-reflex-{gains[0]:g}-{gains[1]:g}"
 
 
 def offset(joint: str, pattern: str, size: float) -> np.ndarray:
@@ -55,18 +79,24 @@ def offset(joint: str, pattern: str, size: float) -> np.ndarray:
     return out
 
 
-def walk(cases, seconds: float) -> list[dict]:
-    """Every case's trot from the standing pose, one vmapped MJX rollout."""
+def walk(cases, seconds: float, gait: pmtg.PMTGParams, gains) -> list[dict]:
+    """Every case's trot (with the reflex's ``gains``) from the standing pose, one vmapped MJX
+    rollout."""
     model = robot.load()
     mx, dt = mjx.put_model(model), float(model.opt.timestep)
     steps = max(1, round(seconds / dt))
-    trot = sim.pmtg_targets(pmtg.make_params(**pmtg.NOMINAL), steps, dt)
+    trot = sim.pmtg_targets(gait, steps, dt)
     offsets = jnp.asarray(np.stack([offset(*case) for case in cases]), jnp.float32)
     start = sim.standing_data(model, mx)
+    gains = jnp.asarray(gains, jnp.float32)
 
     def one(extra):
-        data, record = sim.rollout(mx, start, trot + extra)
-        return robot.trunk_xy(data), robot.trunk_yaw(data), jnp.min(record.trunk_position[:, 2])
+        def physics_step(data, target):
+            data = mjx.step(mx, data.replace(ctrl=target + reflex(data, gains, extra)))
+            return data, robot.trunk_position(data)[2]
+
+        data, height = jax.lax.scan(physics_step, start, trot)
+        return robot.trunk_xy(data), robot.trunk_yaw(data), jnp.min(height)
 
     xy, yaw, lowest = jax.device_get(jax.jit(jax.vmap(one))(offsets))
     return [{"turned_deg": round(math.degrees(float(y)), 1), "forward_m": round(float(p[0]), 2),
