@@ -26,7 +26,7 @@ keeps the trot up: ``--gaits 2.5:0.5 --kp 0 -0.5 --kd -0.05 --table reversed``.
 import jax
 import jax.numpy as jnp
 from common import Experiment, parser, plt
-from gaits import summary
+from gaits import episodes_in_worlds, summary
 
 from pixels2legs import pmtg, policy, robot, sim, tasks
 
@@ -80,20 +80,7 @@ def walk_with_reflex(task: tasks.Task, gaits, gains, seconds: float, worlds: int
     """Every gait with every pair of gains in the same ``worlds`` fresh worlds (one program)."""
     dt = float(task.model.opt.timestep)
     steps = max(1, round(seconds / dt))
-    keys = jax.random.split(jax.random.key(0), worlds)
-
-    @jax.jit
-    def episodes(targets, gain):
-        def one(key):
-            def advance(state, target):
-                state = task.step(state, target + reflex(state.data, gain))
-                return state, jnp.max(jnp.abs(robot.roll_pitch(state.data)))
-
-            state, tilt = jax.lax.scan(advance, task.reset(key), targets)
-            return state.metrics.reason, state.step, state.metrics.progress, jnp.max(tilt)
-
-        return jax.vmap(one)(keys)
-
+    episodes = episodes_in_worlds(task, worlds, reflex)
     rows = []
     for frequency, intensity in gaits:
         params = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])

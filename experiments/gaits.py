@@ -71,13 +71,28 @@ def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:
     """Each setting's open-loop trot in the same ``worlds`` fresh worlds (one program)."""
     dt = float(task.model.opt.timestep)
     steps = max(1, round(seconds / dt))
-    keys = jax.random.split(jax.random.key(0), worlds)
+    episodes = episodes_in_worlds(task, worlds)
     height = pmtg.NOMINAL["height"]
+    rows = []
+    for frequency, intensity in settings:
+        targets = sim.pmtg_targets(pmtg.make_params(frequency, intensity, height), steps, dt)
+        reason, length, progress, tilt = jax.device_get(episodes(targets, None))
+        rows.append(summary(reason, length * dt, progress, tilt))
+    return rows
+
+
+def episodes_in_worlds(task: tasks.Task, worlds: int, feedback=None):
+    """One jitted program ``(targets, gains) -> (reason, steps, progress, largest tilt)`` per
+    world: the targets (T, 12), plus ``feedback(data, gains)`` at every step where given, in
+    the same ``worlds`` fresh worlds of ``task``."""
+    keys = jax.random.split(jax.random.key(0), worlds)
 
     @jax.jit
-    def episodes(targets):
+    def episodes(targets, gains):
         def one(key):
             def advance(state, target):
+                if feedback is not None:
+                    target = target + feedback(state.data, gains)
                 state = task.step(state, target)
                 return state, jnp.max(jnp.abs(robot.roll_pitch(state.data)))
 
@@ -86,12 +101,7 @@ def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:
 
         return jax.vmap(one)(keys)
 
-    rows = []
-    for frequency, intensity in settings:
-        targets = sim.pmtg_targets(pmtg.make_params(frequency, intensity, height), steps, dt)
-        reason, length, progress, tilt = jax.device_get(episodes(targets))
-        rows.append(summary(reason, length * dt, progress, tilt))
-    return rows
+    return episodes
 
 
 def flat_model(cone: str | None, iterations: int | None) -> tuple[mujoco.MjModel, str]:
