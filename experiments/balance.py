@@ -3,7 +3,7 @@
 ``gaits.py`` found that no open-loop trot faster than the nominal one stays up in the tasks'
 worlds. The LL sees roll, pitch and their rates and adds residuals to the TG's targets, so the
 simplest thing it could learn is a proportional-derivative reflex: lengthen the legs on the side
-that sinks. This runs the open-loop TG at a few faster settings with that reflex added,
+that sinks. This runs the open-loop TG at the nominal and faster settings with that reflex added,
 
     e_roll  = kp * roll  + kd * roll rate      (right legs +e_roll,  left legs -e_roll)
     e_pitch = kp * pitch + kd * pitch rate     (front legs +e_pitch, rear legs -e_pitch)
@@ -11,8 +11,8 @@ that sinks. This runs the open-loop TG at a few faster settings with that reflex
 as leg extension (hip -e/2, knee +e, as the TG extends a leg), each residual clipped to the LL's
 largest, ``policy.RESIDUAL_SCALE`` rad. Roll is positive with the left side up and pitch with the
 nose down (``robot.roll_pitch``). The reflex is linear in the LL's inputs and the faster TG
-parameters are a constant offset of its outputs, so every setting here is a policy the LL
-could hold between HL decisions (before its output clip). No training: a grid of gains.
+parameters are a constant offset of its outputs (through the held latent command), so every
+setting here is a policy the LL could hold between HL decisions. No training: a grid of gains.
 
     python experiments/balance.py [--tasks cliff maze] [--seconds 6] [--worlds 8] \\
         [--gaits 2.5:0.3 2.5:0.4 2.5:0.5 2.5:0.6 3:0.3 3:0.4 3:0.5 3.5:0.4] \\
