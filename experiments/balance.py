@@ -23,6 +23,8 @@ into ``experiments/results/balance/``. The signs reversed, as a check that the r
 keeps the trot up: ``--gaits 2.5:0.5 --kp 0 -0.5 --kd -0.05 --table reversed``.
 """
 
+import argparse
+
 import jax
 import jax.numpy as jnp
 from common import Experiment, parser, plt
@@ -43,9 +45,9 @@ def main() -> None:
     p.add_argument("--tasks", nargs="+", default=["cliff", "maze"])
     p.add_argument("--seconds", type=float, default=6.0)
     p.add_argument("--worlds", type=int, default=8)
-    p.add_argument("--gaits", nargs="+", metavar="HZ:INTENSITY",
-                   default=["2.5:0.3", "2.5:0.4", "2.5:0.5", "2.5:0.6", "3:0.3", "3:0.4",
-                            "3:0.5", "3.5:0.4"])
+    p.add_argument("--gaits", nargs="+", type=gait, metavar="HZ:INTENSITY",
+                   default=[(2.5, 0.3), (2.5, 0.4), (2.5, 0.5), (2.5, 0.6), (3.0, 0.3),
+                            (3.0, 0.4), (3.0, 0.5), (3.5, 0.4)])
     p.add_argument("--kp", type=float, nargs="+", default=[0.0, 0.5, 1.0, 2.0])
     p.add_argument("--kd", type=float, nargs="+", default=[0.0, 0.05, 0.1])
     p.add_argument("--table", default="balance",
@@ -53,18 +55,21 @@ def main() -> None:
     args = p.parse_args()
     exp = Experiment("balance", args)
     seconds, worlds = (0.1, 2) if args.small else (args.seconds, args.worlds)
-    gaits = [tuple(float(v) for v in g.split(":")) for g in args.gaits]
     gains = [(kp, kd) for kp in args.kp for kd in args.kd]
     rows = []
     for task in args.tasks:
-        rows += walk_with_reflex(tasks.make(task), gaits, gains, seconds, worlds)
-    exp.table(args.table, rows)
+        rows += walk_with_reflex(tasks.make(task), args.gaits, gains, seconds, worlds)
     plot(rows, exp.results / f"{args.table}.png")
-    results = exp.earlier_results()
-    results.update(seconds=seconds, worlds=worlds)
-    results[args.table] = rows
-    results.setdefault("scripts", {})[args.table] = exp.script
-    exp.finish(results)
+    exp.add_tables({args.table: rows}, seconds=seconds, worlds=worlds)
+
+
+def gait(text: str) -> tuple[float, float]:
+    """A trot's ``HZ:INTENSITY`` as given on the command line (an argparse type)."""
+    try:
+        frequency, intensity = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not HZ:INTENSITY, e.g. 2.5:0.5") from None
+    return frequency, intensity
 
 
 def reflex(data, gains: jax.Array, offset=0.0) -> jax.Array:

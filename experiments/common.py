@@ -141,6 +141,17 @@ class Experiment:
         table = bench.markdown_table(list(rows[0]), [list(r.values()) for r in rows])
         (self.results / f"{name}.md").write_text(table + "\n")
 
+    def add_tables(self, tables: dict[str, list[dict]], **shared) -> None:
+        """Write each of ``tables`` (name: rows) and finish ``meta.json``: the results of earlier
+        calls with ``shared`` and these tables added, each table beside its command."""
+        results = self.earlier_results()
+        results.update(shared)
+        for name, rows in tables.items():
+            self.table(name, rows)
+            results[name] = rows
+            results.setdefault("scripts", {})[name] = self.script
+        self.finish(results)
+
     def earlier_results(self) -> dict:
         """The results in this experiment's ``meta.json`` so far (for scripts that add to it)."""
         meta = self.results / "meta.json"

@@ -49,22 +49,18 @@ def main() -> None:
     args = p.parse_args()
     exp = Experiment("gaits", args)
     seconds, worlds = (0.1, 2) if args.small else (args.seconds, args.worlds)
-    results = exp.earlier_results()
     model, name = flat_model(args.cone, args.solver_iterations)
+    tables, shared = {}, {}
     if name == "headings":  # the tasks' grid runs with the tasks' own contact model
         settings = [(f, i) for f in args.frequency for i in args.intensity]
-        rows = [{"task": task, "frequency_hz": f, "intensity": i, **result}
-                for task in args.tasks
-                for (f, i), result in zip(settings, walk(tasks.make(task), settings, seconds,
-                                                         worlds))]
-        exp.table("gaits", rows)
-        results.update(seconds=seconds, worlds=worlds, nominal=pmtg.NOMINAL, rows=rows)
-        results.setdefault("scripts", {})["gaits"] = exp.script
+        tables["gaits"] = [{"task": task, "frequency_hz": f, "intensity": i, **result}
+                           for task in args.tasks
+                           for (f, i), result in zip(settings, walk(tasks.make(task), settings,
+                                                                    seconds, worlds))]
+        shared = {"seconds": seconds, "worlds": worlds, "nominal": pmtg.NOMINAL}
     trots = [(pmtg.NOMINAL["frequency"], i) for i in (pmtg.NOMINAL["intensity"], FAST)]
-    results[name] = on_flat(model, trots, args.headings, seconds)
-    exp.table(name, results[name])
-    results.setdefault("scripts", {})[name] = exp.script
-    exp.finish(results)
+    tables[name] = on_flat(model, trots, args.headings, seconds)
+    exp.add_tables(tables, **shared)
 
 
 def walk(task: tasks.Task, settings, seconds: float, worlds: int) -> list[dict]:

@@ -22,7 +22,7 @@ import math
 import jax
 import jax.numpy as jnp
 import numpy as np
-from balance import reflex
+from balance import gait, reflex
 from common import Experiment, parser
 from mujoco import mjx
 
@@ -39,27 +39,23 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--offsets", type=float, nargs="+", default=[-0.25, -0.1, 0.1, 0.25],
                    help="rad; the LL's largest residual is policy.RESIDUAL_SCALE")
-    p.add_argument("--gait", default=f"{pmtg.NOMINAL['frequency']}:{pmtg.NOMINAL['intensity']}",
-                   metavar="HZ:INTENSITY", help="the trot (height as nominal)")
+    p.add_argument("--gait", type=gait, metavar="HZ:INTENSITY",
+                   default=(pmtg.NOMINAL["frequency"], pmtg.NOMINAL["intensity"]),
+                   help="the trot (height as nominal)")
     p.add_argument("--reflex", type=float, nargs=2, default=[0.0, 0.0], metavar=("KP", "KD"),
                    help="gains of balance.py's reflex, added to every case")
     args = p.parse_args()
     exp = Experiment("steering", args)
     seconds = 0.2 if args.small else args.seconds
-    frequency, intensity = (float(v) for v in args.gait.split(":"))
-    gait = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
+    frequency, intensity = args.gait
+    trot = pmtg.make_params(frequency, intensity, pmtg.NOMINAL["height"])
     cases = [("none", "", 0.0)] + [(joint, pattern, size) for joint in robot.LEG_JOINTS
                                    for pattern in PATTERNS for size in args.offsets]
     rows = [{"joint": joint, "pattern": pattern, "offset_rad": size, **result}
-            for (joint, pattern, size), result in zip(cases, walk(cases, seconds, gait,
+            for (joint, pattern, size), result in zip(cases, walk(cases, seconds, trot,
                                                                   args.reflex))]
-    name = table_name(frequency, intensity, args.reflex)
-    exp.table(name, rows)
-    results = exp.earlier_results()
-    results.update(seconds=seconds, residual_scale=policy.RESIDUAL_SCALE)
-    results[name] = rows
-    results.setdefault("scripts", {})[name] = exp.script
-    exp.finish(results)
+    exp.add_tables({table_name(frequency, intensity, args.reflex): rows}, seconds=seconds,
+                   residual_scale=policy.RESIDUAL_SCALE)
 
 
 def table_name(frequency: float, intensity: float, gains) -> str:
