@@ -27,7 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from pixels2legs import ars, checkpoints, evaluate, figures, progress, train
-from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
+from pixels2legs.trainer import TrainConfig, Trainer, iterate, trainer_for
 
 SWEEP_FILE = "sweep.json"
 RESULTS_FILE = "results.csv"
@@ -191,16 +191,12 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
                mininterval=1.0 if sys.stderr.isatty() else 30.0)
     bar.write(f"{len(members.configs)} members x {trainer.envs} envs in one program on "
               f"{jax.devices()[0].platform}; compiled in {compile_s:.1f} s")
-    deadline = None if minutes is None else time.perf_counter() + 60.0 * minutes
     states, rates = members.states, members.rates
-    while int(states.iteration[0]) < iterations:
-        tick = time.perf_counter()
-        states, stats = program(states, rates)
-        stats, iteration = jax.device_get(stats), int(states.iteration[0])
-        seconds = time.perf_counter() - tick
+    for states, stats, seconds, out_of_time in iterate(lambda s: program(s, rates), states,
+                                                       iterations, minutes):
+        iteration = int(states.iteration[0])
         for i, log in enumerate(logs):
             log.record(iteration, member(stats, i), seconds)
-        out_of_time = deadline is not None and time.perf_counter() > deadline
         if iteration % every == 0 or iteration == iterations or out_of_time:
             save_members(managers, states, trainer.unravel)
         bar.set_postfix_str(f"return {np.mean(stats.mean_return):.3f} (best member "
@@ -210,7 +206,6 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
         bar.update(1)
         if out_of_time:
             bar.write(f"stopping after {minutes} minutes at iteration {iteration}")
-            break
     bar.close()
     for mgr, log in zip(managers, logs):
         mgr.wait_until_finished()
@@ -301,9 +296,6 @@ def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
 
 def write_results(out: Path, rows: list[dict], members: Members,
                   untrained: dict[int, dict]) -> None:
-    fields = list(rows[0])
-    lines = [",".join(fields)] + [",".join(str(r[f]) for f in fields) for r in rows]
-    (out / RESULTS_FILE).write_text("\n".join(lines) + "\n")
     baseline = [{"seed": seed, **summary} for seed, summary in untrained.items()]
     progress.write_rows(out / UNTRAINED_FILE, baseline, list(baseline[0]))
     (out / "results.md").write_text(results_table(rows, untrained) + "\n")
@@ -312,6 +304,7 @@ def write_results(out: Path, rows: list[dict], members: Members,
                        f"{c.task} / {c.policy.kind} / HL {c.schedule.hl_period}: "
                        f"{c.ars.directions} directions, top {c.ars.top}, {c.iterations} "
                        f"iterations, {len(rows)} members")
+    progress.write_rows(out / RESULTS_FILE, rows, list(rows[0]))  # last: it marks the sweep done
 
 
 def results_table(rows: list[dict], untrained: dict[int, dict] | None = None) -> str:

@@ -23,13 +23,12 @@ import dataclasses
 import datetime
 import json
 import sys
-import time
 from pathlib import Path
 
 import jax
 
 from pixels2legs import ars, checkpoints, compile_cache, hosts, policy, progress, rollout, tasks
-from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
+from pixels2legs.trainer import TrainConfig, Trainer, iterate, trainer_for
 
 
 @dataclasses.dataclass
@@ -236,22 +235,18 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
     compiled = trainer.compiled(state)
     compile_s = trainer.compile_seconds
     log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet)
-    deadline = None if minutes is None else time.perf_counter() + 60.0 * minutes
     log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
                 f"{trainer.envs} envs per iteration on {jax.device_count()} "
                 f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
-    while int(state.iteration) < config.iterations:
-        began = time.perf_counter()
-        state, stats = compiled(state)
-        stats = jax.device_get(stats)
-        log.record(int(state.iteration), stats, time.perf_counter() - began)
-        out_of_time = deadline is not None and time.perf_counter() > deadline
-        done = int(state.iteration) == config.iterations or out_of_time
-        if int(state.iteration) % config.checkpoint_every == 0 or done:
+    for state, stats, seconds, out_of_time in iterate(compiled, state, config.iterations,
+                                                      minutes):
+        iteration = int(state.iteration)
+        log.record(iteration, stats, seconds)
+        if (iteration % config.checkpoint_every == 0 or iteration == config.iterations
+                or out_of_time):
             checkpoints.save(mgr, state, trainer.unravel)
         if out_of_time:
-            log.message(f"stopping after {minutes} minutes at iteration {int(state.iteration)}")
-            break
+            log.message(f"stopping after {minutes} minutes at iteration {iteration}")
     mgr.wait_until_finished()
     log.close(compile_s)
     return state

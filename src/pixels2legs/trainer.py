@@ -197,3 +197,20 @@ def trainer_for(config: TrainConfig, devices: int | None = None) -> Trainer:
     default): runs of one shape share one compilation."""
     return _trainer(config.program, devices)
 
+
+
+def iterate(program, state, last: int, minutes: float | None = None):
+    """Apply ``program`` (state -> (state, stats)) until the iteration reaches ``last`` or
+    ``minutes`` of wall clock have passed. Yields ``(state, stats on the host, the iteration's
+    seconds, out_of_time)``; a stacked state of sweep members counts by their shared iteration.
+    """
+    deadline = None if minutes is None else time.perf_counter() + 60.0 * minutes
+    while int(np.max(state.iteration)) < last:
+        began = time.perf_counter()
+        state, stats = program(state)
+        stats = jax.device_get(stats)
+        seconds = time.perf_counter() - began
+        out_of_time = deadline is not None and time.perf_counter() > deadline
+        yield state, stats, seconds, out_of_time
+        if out_of_time:
+            return
