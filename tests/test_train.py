@@ -336,3 +336,24 @@ def test_invalid_evaluate_and_bench_options_are_refused(main, argv, problem, cap
     with pytest.raises(SystemExit):
         main(argv)
     assert problem in capsys.readouterr().err
+
+
+class _Counter:
+    """A stand-in for a state: only its iteration (a stacked one has one per member)."""
+
+    def __init__(self, iteration):
+        self.iteration = np.asarray(iteration)
+
+
+def _one_iteration(state):
+    return _Counter(state.iteration + 1), {"iteration": state.iteration + 1}
+
+
+def test_iterate_runs_to_the_last_iteration_or_until_its_minutes_are_up():
+    done = list(trainer.iterate(_one_iteration, _Counter(2), last=5))
+    assert [int(s.iteration) for s, *_ in done] == [3, 4, 5]
+    assert [int(stats["iteration"]) for _, stats, *_ in done] == [3, 4, 5]
+    assert not any(out_of_time for *_, out_of_time in done)
+    cut = list(trainer.iterate(_one_iteration, _Counter([0, 0]), last=5, minutes=0.0))
+    assert len(cut) == 1 and cut[0][-1] and cut[0][0].iteration.tolist() == [1, 1]
+    assert list(trainer.iterate(_one_iteration, _Counter(5), last=5)) == []

@@ -3,7 +3,8 @@
 ``TrainConfig`` is the resolved configuration of a run (frozen dataclasses with working
 defaults). ``Trainer`` builds, once per program-shaping part of a config, the task, the policy,
 the hierarchical rollout and ``iteration(state) -> (state, IterationLog)``: ask, every
-perturbation's episodes, tell and the observation statistics, all in one program. The population
+perturbation's episodes, tell and the observation statistics, all in one program; ``iterate``
+runs such a program against an iteration count and a wall-clock budget. The population
 (directions x 2 signs x episodes envs) is sharded along its direction axis with ``jax.sharding``
 over every device JAX sees (all hosts' under ``jax.distributed``) or the first ``devices`` of
 them; on one device the constraint is a no-op.
@@ -196,7 +197,6 @@ def trainer_for(config: TrainConfig, devices: int | None = None) -> Trainer:
     """The (cached) trainer of ``config``'s program on the first ``devices`` devices (all by
     default): runs of one shape share one compilation."""
     return _trainer(config.program, devices)
-
 
 
 def iterate(program, state, last: int, minutes: float | None = None):
