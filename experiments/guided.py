@@ -18,7 +18,7 @@ that they steer). No training.
 A controller is ``RIGHT/STRAIGHT/LEFT``, each offset ``JOINT:PATTERN:SIZE`` (pattern ``lr``
 left legs + / right legs -, ``all``, ``fr`` front + / rear -, as in ``steering.py``) or
 ``none``. Writes ``<table>.csv``, ``<table>.md`` (one row per controller and period: return,
-falls, leaving the walkway), ``<table>.png`` (the straight trot's and the best controller's
+falls, leaving the walkway, and speed as progress over the whole episode time), ``<table>.png`` (the straight trot's and the best controller's
 paths over the walkways of the first worlds) and ``meta.json`` into
 ``experiments/results/guided/``. The nominal trot, open loop, with its own flat-ground turns:
 ``--gait 2.5:0.3 --reflex 0 0 --controllers none/none/none hip:fr:0.1/none/abduction:fr:-0.1
