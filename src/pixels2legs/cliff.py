@@ -144,11 +144,14 @@ class Cliff(tasks.Task):
         qpos = jnp.asarray(robot.standing_qpos(self.model))
         return World(geom_pos=pos, geom_quat=quat, goal=jnp.zeros(2)), qpos
 
+    def walkway_boxes(self, w: World) -> tuple[jax.Array, jax.Array]:
+        """Centres (S, 2) and yaws (S,) of the walkway's boxes in world ``w``."""
+        q = w.geom_quat[self.segments]
+        return w.geom_pos[self.segments, :2], 2.0 * jnp.arctan2(q[:, 3], q[:, 0])
+
     def on_walkway(self, w: World, xy) -> jax.Array:
         """Whether the point ``xy`` lies over the walkway's top surface."""
-        centre = w.geom_pos[self.segments, :2]
-        q = w.geom_quat[self.segments]
-        yaw = 2.0 * jnp.arctan2(q[:, 3], q[:, 0])
+        centre, yaw = self.walkway_boxes(w)
         d = xy - centre
         along = d[:, 0] * jnp.cos(yaw) + d[:, 1] * jnp.sin(yaw)
         across = -d[:, 0] * jnp.sin(yaw) + d[:, 1] * jnp.cos(yaw)
