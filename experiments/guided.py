@@ -11,16 +11,17 @@ reward in fresh worlds is what this steering earns with perfect perception, next
 trot held straight (``none/none/none``) and the same offsets with their signs swapped (a check
 that they steer). No training.
 
-    python experiments/guided.py [--gait 2.5:0.5] [--reflex 0.5 0.05] [--worlds 32] \
-        [--controllers none/none/none abduction:lr:-0.1/none/hip:lr:0.1 ...] \
+    python experiments/guided.py [--gait 2.5:0.5] [--reflex 0.5 0.05] [--worlds 32] \\
+        [--controllers none/none/none abduction:lr:-0.1/none/hip:lr:0.1 ...] \\
         [--periods 50 100] [--table guided] [--small]
 
 A controller is ``RIGHT/STRAIGHT/LEFT``, each offset ``JOINT:PATTERN:SIZE`` (pattern ``lr``
 left legs + / right legs -, ``all``, ``fr`` front + / rear -, as in ``steering.py``) or
 ``none``. Writes ``<table>.csv``, ``<table>.md`` (one row per controller and period: return,
-falls, leaving the walkway, and speed as progress over the whole episode time), ``<table>.png`` (the straight trot's and the best controller's
-paths over the walkways of the first worlds) and ``meta.json`` into
-``experiments/results/guided/``. The nominal trot, open loop, with its own flat-ground turns:
+falls, leaving the walkway, and speed as progress over the whole episode time),
+``<table>.png`` (the straight trot's and the best controller's paths over the walkways of the
+first worlds) and ``meta.json`` into ``experiments/results/guided/``. The nominal trot, open
+loop, with its own flat-ground turns:
 ``--gait 2.5:0.3 --reflex 0 0 --controllers none/none/none hip:fr:0.1/none/abduction:fr:-0.1
 hip:fr:0.05/none/abduction:fr:-0.05 hip:fr:-0.05/none/abduction:fr:0.05 --table nominal``.
 """
@@ -61,22 +62,22 @@ def main() -> None:
     exp = Experiment("guided", args)
     task = tasks.make("cliff")
     worlds, steps = (2, 100) if args.small else (args.worlds, task.max_steps)
-    seconds = steps * float(task.model.opt.timestep)
+    dt = float(task.model.opt.timestep)
     params = pmtg.make_params(*args.gait, pmtg.NOMINAL["height"])
-    targets = sim.pmtg_targets(params, steps, float(task.model.opt.timestep))
+    targets = sim.pmtg_targets(params, steps, dt)
     run, gains = guided_episodes(task, worlds), jnp.asarray(args.reflex, jnp.float32)
-    rows, paths = [], {}
+    rows, results = [], {}
     for name in args.controllers:
         offsets = jnp.asarray(np.stack([turn(t) for t in name.split("/")]), jnp.float32)
         for period in [args.periods[0]] if name == STRAIGHT else args.periods:
             result = jax.device_get(run(targets, gains, offsets, period))
             rows.append({"controller": name, "period": period,
-                         **controller_row(result, seconds)})
-            paths[(name, period)] = result
+                         **controller_row(result, steps * dt)})
+            results[(name, period)] = result
             print(rows[-1], flush=True)
-    plot_paths(shown(rows, paths), task.config.width, exp.results / f"{args.table}.png",
+    plot_paths(shown(rows, results), task.config.width, exp.results / f"{args.table}.png",
                worlds=min(worlds, 6))
-    exp.add_tables({args.table: rows}, worlds=worlds, seconds=seconds,
+    exp.add_tables({args.table: rows}, worlds=worlds, seconds=steps * dt,
                    lookahead_m=LOOKAHEAD, deadband_rad=DEADBAND)
 
 
@@ -102,7 +103,8 @@ def shown(rows: list[dict], results: dict) -> dict:
 
 
 def turn(text: str) -> tuple:
-    """An offset ``JOINT:PATTERN:SIZE`` or ``none`` as its 12 motor residuals (argparse type)."""
+    """An offset ``JOINT:PATTERN:SIZE`` or ``none`` as its 12 motor residuals; a malformed one
+    raises argparse's error for ``controller``."""
     if text == "none":
         return tuple(offset("none", "", 0.0))
     try:
@@ -118,9 +120,7 @@ def turn(text: str) -> tuple:
 def heading_error(task, state) -> jax.Array:
     """Heading (rad) towards the walkway's centre line ahead, less the trunk's heading."""
     xy, yaw = robot.trunk_xy(state.data), robot.trunk_yaw(state.data)
-    centre = state.world.geom_pos[task.segments, :2]
-    q = state.world.geom_quat[task.segments]
-    box_yaw = 2.0 * jnp.arctan2(q[:, 3], q[:, 0])
+    centre, box_yaw = task.walkway_boxes(state.world)
     ahead = xy + LOOKAHEAD * jnp.array([jnp.cos(yaw), jnp.sin(yaw)])
     nearest = jnp.argmin(jnp.sum((centre - ahead) ** 2, axis=-1))
     d = xy - centre[nearest]
@@ -153,10 +153,9 @@ def guided_episodes(task, worlds: int):
             start = (task.reset(key), jnp.int32(1), jnp.float32(0.0))
             (state, _, episode_return), (xy, tilt) = jax.lax.scan(
                 advance, start, (jnp.arange(count), targets))
-            return {"reason": state.metrics.reason, "steps": state.step,
-                    "progress": state.metrics.progress, "tilt": jnp.max(tilt),
-                    "return": episode_return, "path": xy[::PATH_EVERY],
-                    "world": state.world.geom_pos[task.segments, :2]}
+            return {"reason": state.metrics.reason, "progress": state.metrics.progress,
+                    "tilt": jnp.max(tilt), "return": episode_return, "path": xy[::PATH_EVERY],
+                    "world": task.walkway_boxes(state.world)[0]}
 
         return jax.vmap(one)(keys)
 
