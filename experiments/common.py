@@ -160,7 +160,7 @@ class Experiment:
     @property
     def script(self) -> str:
         """The command line of this invocation."""
-        return "python experiments/" + Path(sys.argv[0]).name + " " + shlex.join(sys.argv[1:])
+        return shlex.join(["python", "experiments/" + Path(sys.argv[0]).name, *sys.argv[1:]])
 
     def finish(self, results: dict) -> None:
         """``meta.json``: the card, date, commands and the figures' numbers."""
