@@ -36,7 +36,7 @@ from common import Experiment, parser, plt
 from gaits import summary
 from steering import PATTERNS, offset
 
-from pixels2legs import pmtg, robot, sim, tasks
+from pixels2legs import pmtg, robot, show, sim, tasks
 
 PATTERN_NAMES = dict(zip(("lr", "all", "fr"), PATTERNS))
 STRAIGHT = "none/none/none"
@@ -75,8 +75,8 @@ def main() -> None:
                          **controller_row(result, steps * dt)})
             results[(name, period)] = result
             print(rows[-1], flush=True)
-    plot_paths(shown(rows, results), task.config.width, exp.results / f"{args.table}.png",
-               worlds=min(worlds, 6))
+    plot_paths(task, shown(rows, results), exp.results / f"{args.table}.png",
+               world_keys(worlds)[:6])
     exp.add_tables({args.table: rows}, worlds=worlds, seconds=steps * dt,
                    lookahead_m=LOOKAHEAD, deadband_rad=DEADBAND)
 
@@ -133,7 +133,7 @@ def guided_episodes(task, worlds: int):
     """One jitted program ``(targets, gains, offsets (3, 12), period) -> per-world results``:
     the trot plus the reflex plus the offset (right, straight, left) chosen every ``period``
     steps."""
-    keys = jax.random.split(jax.random.key(0), worlds)
+    keys = world_keys(worlds)
 
     @jax.jit
     def episodes(targets, gains, offsets, period):
@@ -154,12 +154,16 @@ def guided_episodes(task, worlds: int):
             (state, _, episode_return), (xy, tilt) = jax.lax.scan(
                 advance, start, (jnp.arange(count), targets))
             return {"reason": state.metrics.reason, "progress": state.metrics.progress,
-                    "tilt": jnp.max(tilt), "return": episode_return, "path": xy[::PATH_EVERY],
-                    "world": task.walkway_boxes(state.world)[0]}
+                    "tilt": jnp.max(tilt), "return": episode_return, "path": xy[::PATH_EVERY]}
 
         return jax.vmap(one)(keys)
 
     return episodes
+
+
+def world_keys(worlds: int) -> jax.Array:
+    """The reset keys of the ``worlds`` fresh worlds every controller is run in."""
+    return jax.random.split(jax.random.key(0), worlds)
 
 
 def controller_row(result: dict, seconds: float) -> dict:
@@ -171,31 +175,22 @@ def controller_row(result: dict, seconds: float) -> dict:
             **summary(result["reason"], seconds, result["progress"], result["tilt"])}
 
 
-def plot_paths(results: dict, width: float, path, worlds: int) -> None:
-    """Each controller's trunk path over the walkway's edges, in the first worlds."""
+def plot_paths(task, results: dict, path, keys: jax.Array) -> None:
+    """Each controller's trunk path over the walkway, in the worlds of the first ``keys``."""
+    shown_worlds, worlds = jax.jit(jax.vmap(task.reset))(keys).world, len(keys)
     fig, axes = plt.subplots(worlds, 1, figsize=(9, 1.6 * worlds), squeeze=False, sharex=True,
                              constrained_layout=True)
     for i, axis in enumerate(axes[:, 0]):
-        for edge in walkway_edges(next(iter(results.values()))["world"][i], width):
-            axis.plot(*edge.T, c="0.5", lw=0.8)
+        show.draw_world(axis, task, jax.tree.map(lambda x, i=i: np.asarray(x)[i], shown_worlds))
         for (name, result), colour in zip(results.items(), ("tab:blue", "tab:orange")):
             axis.plot(*result["path"][i].T, c=colour, lw=1.2, label=name)
         axis.set(ylabel="y (m)", aspect="equal", xlim=(-0.5, 12.5))
     axes[0, 0].legend(fontsize=7, loc="upper left")
-    axes[0, 0].set_title(f"walkway edges (grey) and trunk paths; a return of 8.0 needs x "
+    axes[0, 0].set_title(f"walkway (sand) and trunk paths; a return of 8.0 needs x "
                          f"past {THRESHOLD_SPEEDS['cliff']['cliff, 8.0'] * 12:.0f} m")
     axes[-1, 0].set_xlabel("x (m)")
     fig.savefig(path, dpi=90)
     plt.close(fig)
-
-
-def walkway_edges(centres: np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
-    """The walkway's left and right edges from its boxes' centres (S, 2)."""
-    centres = centres[np.r_[True, np.any(np.diff(centres, axis=0) != 0, axis=-1)]]
-    tangent = np.gradient(centres, axis=0)
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=-1)
-    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
-    return centres + width / 2 * normal, centres - width / 2 * normal
 
 
 if __name__ == "__main__":
