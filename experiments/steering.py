@@ -5,7 +5,8 @@ to the PMTG parameters (frequency, intensity and height, the same for every leg,
 turn the robot) and to the 12 motor residuals. This adds constant residuals of a few patterns
 (left legs against right, all legs, front against rear) on each joint to the nominal open-loop
 trot, and measures after ``--seconds`` how far the heading turned, how far the trunk went
-along the start heading, and whether the robot stayed up. No training, MJX on flat ground.
+along the start heading, and whether the robot stayed up (never lost its balance by the tasks'
+own rule, ``world.lost_balance``: trunk height and tilt). No training, MJX on flat ground.
 ``--gait`` runs another trot instead of the nominal one, and ``--reflex KP KD`` adds the balance
 reflex of ``balance.py`` to it (with the offsets: both are what a linear LL could hold).
 
@@ -26,12 +27,11 @@ from balance import gait, reflex
 from common import Experiment, parser
 from mujoco import mjx
 
-from pixels2legs import pmtg, policy, robot, sim
+from pixels2legs import pmtg, policy, robot, sim, world
 
 PATTERNS = {"left + / right -": (-1, 1, -1, 1),  # legs FR, FL, RR, RL
             "all legs": (1, 1, 1, 1),
             "front + / rear -": (1, 1, -1, -1)}
-UPRIGHT = 0.25  # m: a trunk lower than this at any time has fallen
 
 
 def main() -> None:
@@ -89,15 +89,15 @@ def walk(cases, seconds: float, gait: pmtg.PMTGParams, gains) -> list[dict]:
     def one(extra):
         def physics_step(data, target):
             data = mjx.step(mx, data.replace(ctrl=target + reflex(data, gains, extra)))
-            return data, robot.trunk_position(data)[2]
+            return data, world.lost_balance(data)
 
-        data, height = jax.lax.scan(physics_step, start, trot)
-        return robot.trunk_xy(data), robot.trunk_yaw(data), jnp.min(height)
+        data, lost = jax.lax.scan(physics_step, start, trot)
+        return robot.trunk_xy(data), robot.trunk_yaw(data), jnp.any(lost)
 
-    xy, yaw, lowest = jax.device_get(jax.jit(jax.vmap(one))(offsets))
+    xy, yaw, fell = jax.device_get(jax.jit(jax.vmap(one))(offsets))
     return [{"turned_deg": round(math.degrees(float(y)), 1), "forward_m": round(float(p[0]), 2),
-             "sideways_m": round(float(p[1]), 2), "stayed_up": bool(z > UPRIGHT)}
-            for p, y, z in zip(xy, yaw, lowest)]
+             "sideways_m": round(float(p[1]), 2), "stayed_up": not bool(f)}
+            for p, y, f in zip(xy, yaw, fell)]
 
 
 if __name__ == "__main__":
