@@ -523,48 +523,66 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("part", nargs="+",
                         choices=["physics", "worlds", "paper", "cpu", "train", "profile",
                                  "devices"])
-    parser.add_argument("--task", nargs="+", default=list(tasks.names()),
-                        choices=list(tasks.names()), help="tasks of the worlds part")
-    parser.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
-    parser.add_argument("--worlds-batch", type=int, nargs="+", default=[16384, 4096],
-                        help="batch sizes of the worlds part")
-    parser.add_argument("--steps", type=int, default=1000, help="physics steps per timed run")
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--solver", type=Solver.parse, nargs="+", default=[None],
-                        help="ITERATIONS/LS_ITERATIONS, one or more (default: the MJCF's own)")
-    parser.add_argument("--setting", type=parse_setting, nargs="*", default=[],
-                        metavar="FIELD=VALUE", help="task config overrides for the worlds part")
-    parser.add_argument("--train-task", nargs="+", default=["cliff"], choices=list(tasks.names()))
-    parser.add_argument("--directions", type=int, nargs="+",
-                        default=[trainer.TrainConfig().ars.directions],
-                        help="ARS directions of the train part (batch = 6 x directions)")
-    parser.add_argument("--paper-task", default="goal", choices=list(tasks.names()))
-    parser.add_argument("--periods", type=rollout.parse_period, nargs="+",
-                        default=[1, 50, 150, 300, "variable"], help="HL periods of the paper part")
-    parser.add_argument("--calls", type=int, default=1000, help="timed calls per inference")
-    parser.add_argument("--train-iterations", type=int, default=3)
-    parser.add_argument("--train-episodes", type=int, default=trainer.TrainConfig().ars.episodes,
-                        help="episodes per perturbation in the train part")
-    parser.add_argument("--train-max-steps", type=int, default=trainer.TrainConfig().max_steps,
-                        help="episode length in the train part")
-    parser.add_argument("--leave-out", nargs="+", default=list(profiling.STAGES),
-                        choices=list(profiling.STAGES), help="stages of the profile part")
-    parser.add_argument("--device-counts", type=int, nargs="+", default=None,
-                        help="devices of the devices part (default: 1, 2, 4, ... up to all)")
-    parser.add_argument("--scaling", nargs="+", default=["weak", "strong"],
-                        choices=["weak", "strong"], help="scalings of the devices part")
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
+    add_physics_arguments(parser.add_argument_group("physics timing"))
+    add_training_arguments(parser.add_argument_group("training (train, profile, devices and paper parts)"))
+    paper = parser.add_argument_group("HL inference (paper part)")
+    paper.add_argument("--paper-task", default="goal", choices=list(tasks.names()),
+                       help="task of the paper part (its training too)")
+    paper.add_argument("--periods", type=rollout.parse_period, nargs="+",
+                       default=[1, 50, 150, 300, "variable"], help="HL periods")
+    paper.add_argument("--calls", type=int, default=1000, help="timed calls per inference")
     args = parser.parse_args(argv)
     args.setting = dict(args.setting)
-    if min(args.batch + args.worlds_batch) < 1 or args.steps < 1 or args.repeats < 1:
-        parser.error("--batch, --worlds-batch, --steps and --repeats must be positive")
-    if min(args.directions) < 1 or args.calls < 1 or args.train_episodes < 1:
-        parser.error("--directions, --calls and --train-episodes must be positive")
-    if args.train_iterations < 0 or args.train_max_steps < 1:
-        parser.error("--train-iterations must be at least 0 and --train-max-steps at least 1")
-    if args.train_iterations == 0 and ({"train", "profile", "devices"} & set(args.part)):
-        parser.error("the train, profile and devices parts need --train-iterations of at least 1")
+    problem = argument_problem(args)
+    if problem:
+        parser.error(problem)
     return args
+
+
+def add_physics_arguments(group) -> None:
+    group.add_argument("--task", nargs="+", default=list(tasks.names()),
+                       choices=list(tasks.names()), help="tasks of the worlds part")
+    group.add_argument("--batch", type=int, nargs="+", default=[1024, 4096, 16384])
+    group.add_argument("--worlds-batch", type=int, nargs="+", default=[16384, 4096],
+                       help="batch sizes of the worlds part")
+    group.add_argument("--steps", type=int, default=1000, help="physics steps per timed run")
+    group.add_argument("--repeats", type=int, default=3)
+    group.add_argument("--solver", type=Solver.parse, nargs="+", default=[None],
+                       help="ITERATIONS/LS_ITERATIONS, one or more (default: the MJCF's own)")
+    group.add_argument("--setting", type=parse_setting, nargs="*", default=[],
+                       metavar="FIELD=VALUE", help="task config overrides for the worlds part")
+
+
+def add_training_arguments(group) -> None:
+    defaults = trainer.TrainConfig()
+    group.add_argument("--train-task", nargs="+", default=["cliff"], choices=list(tasks.names()))
+    group.add_argument("--directions", type=int, nargs="+", default=[defaults.ars.directions],
+                       help="ARS directions (batch = 6 x directions)")
+    group.add_argument("--train-iterations", type=int, default=3)
+    group.add_argument("--train-episodes", type=int, default=defaults.ars.episodes,
+                       help="episodes per perturbation")
+    group.add_argument("--train-max-steps", type=int, default=defaults.max_steps,
+                       help="episode length")
+    group.add_argument("--leave-out", nargs="+", default=list(profiling.STAGES),
+                       choices=list(profiling.STAGES), help="stages of the profile part")
+    group.add_argument("--device-counts", type=int, nargs="+", default=None,
+                       help="devices of the devices part (default: 1, 2, 4, ... up to all)")
+    group.add_argument("--scaling", nargs="+", default=["weak", "strong"],
+                       choices=["weak", "strong"], help="scalings of the devices part")
+
+
+def argument_problem(args: argparse.Namespace) -> str | None:
+    """What is wrong with the parsed arguments, as one line, or None."""
+    if min(args.batch + args.worlds_batch) < 1 or args.steps < 1 or args.repeats < 1:
+        return "--batch, --worlds-batch, --steps and --repeats must be positive"
+    if min(args.directions) < 1 or args.calls < 1 or args.train_episodes < 1:
+        return "--directions, --calls and --train-episodes must be positive"
+    if args.train_iterations < 0 or args.train_max_steps < 1:
+        return "--train-iterations must be at least 0 and --train-max-steps at least 1"
+    if args.train_iterations == 0 and ({"train", "profile", "devices"} & set(args.part)):
+        return "the train, profile and devices parts need --train-iterations of at least 1"
+    return None
 
 
 def main(argv=None) -> None:
