@@ -525,7 +525,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                                  "devices"])
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
     add_physics_arguments(parser.add_argument_group("physics timing"))
-    add_training_arguments(parser.add_argument_group("training (train, profile, devices and paper parts)"))
+    add_training_arguments(
+        parser.add_argument_group("training (train, profile, devices and paper parts)"))
     paper = parser.add_argument_group("HL inference (paper part)")
     paper.add_argument("--paper-task", default="goal", choices=list(tasks.names()),
                        help="task of the paper part (its training too)")
