@@ -76,7 +76,7 @@ def main() -> None:
             results[(name, period)] = result
             print(rows[-1], flush=True)
     plot_paths(task, shown(rows, results), exp.results / f"{args.table}.png",
-               world_keys(worlds)[:6])
+               worlds=min(worlds, 6))
     exp.add_tables({args.table: rows}, worlds=worlds, seconds=steps * dt,
                    lookahead_m=LOOKAHEAD, deadband_rad=DEADBAND)
 
@@ -133,7 +133,7 @@ def guided_episodes(task, worlds: int):
     """One jitted program ``(targets, gains, offsets (3, 12), period) -> per-world results``:
     the trot plus the reflex plus the offset (right, straight, left) chosen every ``period``
     steps."""
-    keys = world_keys(worlds)
+    keys = jax.random.split(jax.random.key(0), worlds)
 
     @jax.jit
     def episodes(targets, gains, offsets, period):
@@ -154,16 +154,12 @@ def guided_episodes(task, worlds: int):
             (state, _, episode_return), (xy, tilt) = jax.lax.scan(
                 advance, start, (jnp.arange(count), targets))
             return {"reason": state.metrics.reason, "progress": state.metrics.progress,
-                    "tilt": jnp.max(tilt), "return": episode_return, "path": xy[::PATH_EVERY]}
+                    "tilt": jnp.max(tilt), "return": episode_return, "path": xy[::PATH_EVERY],
+                    "world": state.world}
 
         return jax.vmap(one)(keys)
 
     return episodes
-
-
-def world_keys(worlds: int) -> jax.Array:
-    """The reset keys of the ``worlds`` fresh worlds every controller is run in."""
-    return jax.random.split(jax.random.key(0), worlds)
 
 
 def controller_row(result: dict, seconds: float) -> dict:
@@ -175,13 +171,13 @@ def controller_row(result: dict, seconds: float) -> dict:
             **summary(result["reason"], seconds, result["progress"], result["tilt"])}
 
 
-def plot_paths(task, results: dict, path, keys: jax.Array) -> None:
-    """Each controller's trunk path over the walkway, in the worlds of the first ``keys``."""
-    shown_worlds, worlds = jax.jit(jax.vmap(task.reset))(keys).world, len(keys)
+def plot_paths(task, results: dict, path, worlds: int) -> None:
+    """Each controller's trunk path over the walkway, in the first worlds."""
     fig, axes = plt.subplots(worlds, 1, figsize=(9, 1.6 * worlds), squeeze=False, sharex=True,
                              constrained_layout=True)
+    world = next(iter(results.values()))["world"]  # the same worlds for every controller
     for i, axis in enumerate(axes[:, 0]):
-        show.draw_world(axis, task, jax.tree.map(lambda x, i=i: np.asarray(x)[i], shown_worlds))
+        show.draw_world(axis, task, jax.tree.map(lambda x, i=i: np.asarray(x)[i], world))
         for (name, result), colour in zip(results.items(), ("tab:blue", "tab:orange")):
             axis.plot(*result["path"][i].T, c=colour, lw=1.2, label=name)
         axis.set(ylabel="y (m)", aspect="equal", xlim=(-0.5, 12.5))
