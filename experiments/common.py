@@ -8,7 +8,10 @@ script; its runs and results go to ``experiments/work/small/`` and mean nothing)
 trained it, compilations apart) and ``--stop-after`` (end this call, to be run again, before its
 wall clock passes that many minutes: for machines that hold a job for less than a whole run).
 Run directories go to ``experiments/work/`` (not committed); the small CSV, JSON and PNG files
-the report cites go to ``experiments/results/<name>/``.
+the report cites go to ``experiments/results/<name>/``. Scripts made with ``parser(...,
+cpu_study=True)`` also take ``--cpu``: the short-episode config of the report's CPU studies
+(``CPU_STUDY``, whole runs in about half an hour each on two cores, no time cap), its runs in
+``experiments/work/cpu/`` and its results in ``experiments/results/<name>/cpu-1000/``.
 """
 
 from __future__ import annotations
@@ -37,11 +40,22 @@ SEEDS = ("0", "1", "2")
 BUDGET = ["--directions", "256", "--top", "128", "--episodes", "3"]
 SMALL_POPULATION = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100"]
 SMALL = [*SMALL_POPULATION, "--iterations", "2", "--checkpoint-every", "1"]
+# The CPU studies: 32 directions (top 16), one episode of 1000 LL steps (2 s) each, 40 iterations,
+# scored on 32 fresh worlds.
+CPU_STUDY = ["--directions", "32", "--top", "16", "--episodes", "1", "--max-steps", "1000",
+             "--iterations", "40"]
+EVAL_EPISODES = {"small": "4", "cpu": "32", "": "256"}
 
 
-def parser(description: str) -> argparse.ArgumentParser:
+def parser(description: str, cpu_study: bool = False) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--small", action="store_true", help="a tiny CPU config that checks the script")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--small", action="store_true",
+                      help="a tiny CPU config that checks the script")
+    if cpu_study:
+        size.add_argument("--cpu", action="store_true",
+                          help="the short-episode CPU study: 32 directions, 2 s episodes, "
+                               "40 iterations, 32 evaluation worlds, no time cap")
     p.add_argument("--minutes", type=float, default=10.0, help="cap of each training run")
     p.add_argument("--iterations", type=int, default=200, help="iterations of each run, at most")
     p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
@@ -56,9 +70,11 @@ class Experiment:
     def __init__(self, name: str, args: argparse.Namespace):
         compile_cache.enable()
         self.name, self.args = name, args
-        self.work = ROOT / "work" / ("small" if args.small else "") / name
+        self.profile = "small" if args.small else "cpu" if getattr(args, "cpu", False) else ""
+        self.work = ROOT / "work" / self.profile / name
         # --small checks a script; its numbers stay out of the committed results
-        self.results = self.work / "results" if args.small else ROOT / "results" / name
+        self.results = {"small": self.work / "results", "cpu": ROOT / "results" / name / "cpu-1000",
+                        "": ROOT / "results" / name}[self.profile]
         self.results.mkdir(parents=True, exist_ok=True)
         self.commands: list[str] = []
         self.began = time.perf_counter()
@@ -69,8 +85,8 @@ class Experiment:
 
     @property
     def config(self) -> list[str]:
-        if self.args.small:
-            return SMALL
+        if self.profile:
+            return SMALL if self.args.small else CPU_STUDY
         return [*BUDGET, "--iterations", str(self.args.iterations)]
 
     def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
@@ -79,11 +95,11 @@ class Experiment:
         if (out / "results.csv").exists():  # done in an earlier call
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
-                "4" if self.args.small else "256", "--out", str(out), "--quiet"]
+                EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]
         if (out / sweep.SWEEP_FILE).exists():
             argv = ["--resume", str(out), "--quiet"]
         left = self.args.minutes - trained_minutes(out)
-        if not self.args.small:
+        if not self.profile:
             argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
         if self.call_minutes_left() <= 0:
             self.stop_call(label)
@@ -165,6 +181,7 @@ class Experiment:
     def finish(self, results: dict) -> None:
         """``meta.json``: the card, date, commands and the figures' numbers."""
         meta = {"experiment": self.name, **machine(), "small": self.args.small,
+                "cpu_study": self.profile == "cpu",
                 "script": self.script, "commands": self.commands, "results": results}
         (self.results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
         print(json.dumps(results, indent=2))

@@ -1,14 +1,14 @@
 """HRL against the flat CNN on the cliff, the maze and goal finding: evaluation return and
 training return against training episodes, at equal populations and iterations, three seeds.
 
-    python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 10] [--small]
+    python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 10] [--small | --cpu]
 """
 
 from common import Experiment, parser
 
 
 def main() -> None:
-    p = parser(__doc__)
+    p = parser(__doc__, cpu_study=True)
     p.add_argument("--tasks", nargs="+", default=["cliff", "maze", "goal"])
     args = p.parse_args()
     exp = Experiment("hrl_vs_flat", args)

@@ -1,13 +1,13 @@
 """Latent dimension 1, 2, 4 and 8 on the curved cliff: learning curves, three seeds each.
 
-    python experiments/latent_dim.py [--minutes 10] [--small]
+    python experiments/latent_dim.py [--minutes 10] [--small | --cpu]
 """
 
 from common import Experiment, parser
 
 
 def main() -> None:
-    exp = Experiment("latent_dim", parser(__doc__).parse_args())
+    exp = Experiment("latent_dim", parser(__doc__, cpu_study=True).parse_args())
     exp.finish(exp.compare("cliff", {f"latent dimension {d}": ["--task", "cliff",
                                                                "--latent-dim", d]
                                      for d in ("1", "2", "4", "8")},
