@@ -10,8 +10,8 @@ wall clock passes that many minutes: for machines that hold a job for less than 
 Run directories go to ``experiments/work/`` (not committed); the small CSV, JSON and PNG files
 the report cites go to ``experiments/results/<name>/``. Scripts made with ``parser(...,
 cpu_study=True)`` also take ``--cpu``: the short-episode config of the report's CPU studies
-(``CPU_STUDY``, whole runs in about half an hour each on two cores, no time cap), its runs in
-``experiments/work/cpu/`` and its results in ``experiments/results/<name>/cpu-1000/``.
+(``CPU_STUDY``, no time cap), its runs in ``experiments/work/cpu/`` and its results in
+``experiments/results/<name>/cpu-1000/``.
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ SMALL = [*SMALL_POPULATION, "--iterations", "2", "--checkpoint-every", "1"]
 # scored on 32 fresh worlds.
 CPU_STUDY = ["--directions", "32", "--top", "16", "--episodes", "1", "--max-steps", "1000",
              "--iterations", "40"]
+PROFILE_CONFIGS = {"small": SMALL, "cpu": CPU_STUDY}
 EVAL_EPISODES = {"small": "4", "cpu": "32", "": "256"}
 
 
@@ -86,7 +87,7 @@ class Experiment:
     @property
     def config(self) -> list[str]:
         if self.profile:
-            return SMALL if self.args.small else CPU_STUDY
+            return PROFILE_CONFIGS[self.profile]
         return [*BUDGET, "--iterations", str(self.args.iterations)]
 
     def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
