@@ -46,6 +46,7 @@ CPU_STUDY = ["--directions", "32", "--top", "16", "--episodes", "1", "--max-step
              "--iterations", "40"]
 PROFILE_CONFIGS = {"small": SMALL, "cpu": CPU_STUDY}
 EVAL_EPISODES = {"small": "4", "cpu": "32", "": "256"}
+HIERARCHICAL = "hierarchical (hrl)"  # hrl_vs_flat's label of the hierarchical policy
 
 
 def parser(description: str, cpu_study: bool = False) -> argparse.ArgumentParser:
@@ -81,8 +82,16 @@ class Experiment:
         self.began = time.perf_counter()
 
     def solve_run(self, task: str) -> Path:
-        """The run of ``solve.py`` on ``task`` (the trained policies the later scripts use)."""
-        return self.work.parent / "solve" / task
+        """The trained policy on ``task`` that the analysis scripts use: the run of ``solve.py``,
+        or with ``--cpu`` the best seed of the CPU study ``hrl_vs_flat.py --cpu``."""
+        if self.profile != "cpu":
+            return self.work.parent / "solve" / task
+        sweep_dir = self.work.parent / "hrl_vs_flat" / f"{task}-{slug(HIERARCHICAL)}"
+        if not (sweep_dir / members.RESULTS_FILE).exists():
+            sys.exit(f"{self.name}: no CPU-trained {task} policy in {sweep_dir}; run "
+                     f"`python experiments/hrl_vs_flat.py --tasks {task} --cpu` first")
+        best = max(evaluations(members_of(sweep_dir)), key=lambda r: float(r["mean_return"]))
+        return sweep_dir / members.MEMBERS_DIR / best["member"]
 
     @property
     def config(self) -> list[str]:

@@ -4,7 +4,7 @@ training return against training episodes, at equal populations and iterations, 
     python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 10] [--small | --cpu]
 """
 
-from common import Experiment, parser
+from common import HIERARCHICAL, Experiment, parser
 
 
 def main() -> None:
@@ -12,7 +12,7 @@ def main() -> None:
     p.add_argument("--tasks", nargs="+", default=["cliff", "maze", "goal"])
     args = p.parse_args()
     exp = Experiment("hrl_vs_flat", args)
-    exp.finish({task: exp.compare(task, {"hierarchical (hrl)": ["--task", task],
+    exp.finish({task: exp.compare(task, {HIERARCHICAL: ["--task", task],
                                          "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]},
                                   f"{task}: hierarchical against flat, 3 seeds each")
                 for task in args.tasks})

@@ -1,21 +1,24 @@
 """Latent space analysis: a uniform 7x7 grid over the 2-D latent space fed to the trained goal
 LL for 1 s each from standing (``python -m pixels2legs.latent``): XY trajectories colour-coded by
-command and the grid of arrows. The LL is the goal run of ``experiments/solve.py``.
+command and the grid of arrows. The LL is the goal run of ``experiments/solve.py`` (``--task``
+picks another), or with ``--cpu`` the best seed of ``experiments/hrl_vs_flat.py --cpu``.
 
-    python experiments/latent_space.py [--small]
+    python experiments/latent_space.py [--task goal] [--small | --cpu]
 """
 
 import json
 
-from common import Experiment, parser
+from common import ROOT, Experiment, parser
 
 from pixels2legs import latent
 
 
 def main() -> None:
-    args = parser(__doc__).parse_args()
+    p = parser(__doc__, cpu_study=True)
+    p.add_argument("--task", choices=["cliff", "maze", "goal"], default="goal")
+    args = p.parse_args()
     exp = Experiment("latent_space", args)
-    checkpoint = exp.solve_run("goal")
+    checkpoint = exp.solve_run(args.task)
     grid = "3" if args.small else "7"
     out = exp.results / "latent.png"
     argv = [str(checkpoint), "--grid", grid, "--seconds", "1.0", "--out", str(out)]
@@ -24,7 +27,8 @@ def main() -> None:
     rows = json.loads(out.with_suffix(".json").read_text())
     forward = [r["forward_m"] for r in rows]
     turns = [r["turn_rad"] for r in rows]
-    exp.finish({"commands": len(rows), "forward_m": [min(forward), max(forward)],
+    exp.finish({"task": args.task, "ll": str(checkpoint.relative_to(ROOT)),
+                "commands": len(rows), "forward_m": [min(forward), max(forward)],
                 "turn_rad": [min(turns), max(turns)],
                 "fell": sum(r["min_height_m"] < 0.25 for r in rows)})
 

@@ -2,9 +2,13 @@
 test of the paper's observation that the HL decides more often in sharp turns: the correlation
 between the path's curvature over each decision's span and the duration the HL chose for it.
 
-The policies are the runs of ``experiments/solve.py``; run it first.
+The policies are the runs of ``experiments/solve.py``; run it first. With ``--cpu`` they are the
+best seeds of ``experiments/hrl_vs_flat.py --cpu`` (so far only the cliff: ``--tasks cliff``).
 
-    python experiments/trajectories.py [--episodes 256] [--small]
+    python experiments/trajectories.py [--tasks cliff maze goal] [--episodes 256] \
+        [--max-steps N] [--small | --cpu]
+
+``--max-steps`` runs longer (or shorter) episodes than the policy was trained on.
 """
 
 import numpy as np
@@ -35,17 +39,22 @@ def rank(x: np.ndarray) -> np.ndarray:
 
 
 def main() -> None:
-    p = parser(__doc__)
+    p = parser(__doc__, cpu_study=True)
+    p.add_argument("--tasks", nargs="+", choices=["cliff", "maze", "goal"],
+                   default=["cliff", "maze", "goal"])
     p.add_argument("--episodes", type=int, default=256)
+    p.add_argument("--max-steps", type=int, default=None,
+                   help="LL steps per episode (default: each run's own)")
     args = p.parse_args()
     exp = Experiment("trajectories", args)
     episodes = 4 if args.small else args.episodes
     results = {}
-    for task in ("cliff", "maze", "goal"):
-        evaluation = evaluate.Evaluation(exp.solve_run(task))
+    for task in args.tasks:
+        evaluation = evaluate.Evaluation(exp.solve_run(task)).on(max_steps=args.max_steps)
         run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
         evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
-        results[task] = evaluate.summarize(task, run)
+        results[task] = {"max_steps": evaluation.config.max_steps,
+                         **evaluate.summarize(task, run)}
         if task == "cliff" and evaluation.config.schedule.variable:
             results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
     exp.finish(results)

@@ -71,6 +71,15 @@ def test_evaluate_loads_each_run(runs, task, tmp_path, capsys):
     assert "success_rate" in capsys.readouterr().out
 
 
+def test_an_evaluation_moves_to_longer_episodes_and_leaves_the_original(runs):
+    evaluation = evaluate.Evaluation(runs["cliff"])
+    steps = evaluation.config.max_steps
+    longer = evaluation.on(max_steps=3 * steps)
+    assert longer.trainer.task.max_steps == longer.config.max_steps == 3 * steps
+    assert evaluation.trainer.task.max_steps == evaluation.config.max_steps == steps
+    assert longer.params is evaluation.params and longer.config.task == "cliff"
+
+
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
     train.main(["--resume", str(split), "--iterations", "2"])
@@ -328,6 +337,7 @@ def test_more_devices_than_jax_sees_are_refused_in_one_line():
 
 @pytest.mark.parametrize("main, argv, problem", [
     (evaluate.main, ["somewhere", "--episodes", "0"], "--episodes must be at least 1"),
+    (evaluate.main, ["somewhere", "--max-steps", "0"], "--max-steps must be at least 1"),
     (bench.main, ["train", "--directions", "0"], "--directions, --calls and --train-episodes"),
     (bench.main, ["profile", "--train-iterations", "0"], "need --train-iterations of at least"),
     (bench.main, ["physics", "--batch", "0"], "must be positive"),

@@ -1,15 +1,18 @@
 """``python -m pixels2legs.evaluate CHECKPOINT --episodes 256``: a trained policy on fresh worlds.
 
 CHECKPOINT is a run directory (its latest checkpoint) or ``RUN_DIR/checkpoints/<iteration>``.
-Runs the unperturbed policy for ``--episodes`` episodes on worlds drawn from ``--seed`` (not the
-training worlds), prints mean and std return, success rate (the goal reached, or for cliff and
-maze the whole episode survived), fall, off-cliff and collision rates, writes them as JSON and
-draws a top view of the first episodes' paths with a dot at every HL decision.
+Runs the unperturbed policy for ``--episodes`` episodes (of the run's length, or ``--max-steps``)
+on worlds drawn from ``--seed`` (not the training worlds), prints mean and std return, success
+rate (the goal reached, or for cliff and maze the whole episode survived), fall, off-cliff and
+collision rates, writes them as JSON and draws a top view of the first episodes' paths with a
+dot at every HL decision.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
+import dataclasses
 import json
 import math
 import sys
@@ -43,6 +46,24 @@ class Evaluation:
         self.params = tree["params"]
         self.iteration = int(tree["iteration"])
         self.normalizer = ars.normalizer(ars.RunningStats(**tree["obs"]))
+
+    def on(self, task: str | None = None, max_steps: int | None = None) -> Evaluation:
+        """This policy on ``task`` with episodes of ``max_steps`` LL steps (each defaulting to
+        the checkpoint's own); refuses a task the policy's inputs do not fit."""
+        own = self.config
+        config = dataclasses.replace(own, task=task or own.task,
+                                     max_steps=max_steps or own.max_steps)
+        moved = copy.copy(self)
+        moved.config, moved.trainer = config, trainer_for(config)
+        try:
+            checkpoints.check_params(self.params, moved.trainer.template, str(self.run_dir))
+        except checkpoints.CheckpointError:
+            raise ValueError(f"{self.run_dir} was trained on the {own.task} task: its policy "
+                             f"takes {self.trainer.task.task_obs_dim} task inputs and the "
+                             f"{config.task} task gives {moved.trainer.task.task_obs_dim}; use "
+                             f"--task {own.task}, or a checkpoint trained on {config.task}"
+                             ) from None
+        return moved
 
     def run(self, episodes: int, seed: int):
         keys = jax.random.split(jax.random.key(seed), (1, episodes))
@@ -97,11 +118,15 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
     parser.add_argument("--episodes", type=int, default=256)
     parser.add_argument("--seed", type=int, default=EVALUATION_SEED)
+    parser.add_argument("--max-steps", type=int, default=None,
+                        help="LL steps per episode (default: the run's own)")
     parser.add_argument("--out", type=Path, default=None,
                         help="PNG path (default: <run>/evaluation-<iteration>.png)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes must be at least 1")
+    if args.max_steps is not None and args.max_steps < 1:
+        parser.error("--max-steps must be at least 1")
     return args
 
 
@@ -109,7 +134,7 @@ def main(argv=None) -> None:
     args = parse_args(argv)
     compile_cache.enable()
     try:
-        evaluation = Evaluation(args.checkpoint)
+        evaluation = Evaluation(args.checkpoint).on(max_steps=args.max_steps)
     except ValueError as error:
         sys.exit(f"pixels2legs.evaluate: error: {error}")
     episodes = evaluation.run(args.episodes, args.seed)

@@ -78,7 +78,7 @@ GL_BACKEND = os.environ.get("MUJOCO_GL") if MUJOCO_FIRST else choose_gl_backend(
 import mujoco  # noqa: E402 (after the backend is chosen)
 
 from pixels2legs import checkpoints, compile_cache, evaluate, robot, rollout, tasks  # noqa: E402
-from pixels2legs.trainer import Trainer, trainer_for  # noqa: E402
+from pixels2legs.trainer import Trainer  # noqa: E402
 from pixels2legs.world import Reason, World  # noqa: E402
 
 DEFAULT_FPS = 50.0
@@ -338,23 +338,6 @@ def write_video(path: Path, task: tasks.Task, trajectory: Trajectory, board: Sto
     return count
 
 
-def episode_trainer(evaluation: evaluate.Evaluation, task: str | None, max_steps: int | None,
-                    checkpoint: str) -> Trainer:
-    """The trainer whose hierarchy runs the loaded policy on ``task`` for ``max_steps`` (each
-    defaulting to the checkpoint's own); refuses a task the policy's inputs do not fit."""
-    own = evaluation.config
-    config = dataclasses.replace(own, task=task or own.task, max_steps=max_steps or own.max_steps)
-    chosen = trainer_for(config)
-    try:
-        checkpoints.check_params(evaluation.params, chosen.template, checkpoint)
-    except checkpoints.CheckpointError:
-        raise ValueError(f"{checkpoint} was trained on the {own.task} task: its policy takes "
-                         f"{evaluation.trainer.task.task_obs_dim} task inputs and the "
-                         f"{config.task} task gives {chosen.task.task_obs_dim}; use --task "
-                         f"{own.task}, or a checkpoint trained on {config.task}") from None
-    return chosen
-
-
 def output_path(args: argparse.Namespace, evaluation: evaluate.Evaluation, task: str) -> Path:
     if args.out is not None:
         return args.out
@@ -405,8 +388,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 def load(args: argparse.Namespace) -> tuple[evaluate.Evaluation, Trainer]:
     try:
         evaluation = evaluate.Evaluation(args.checkpoint)
-        return evaluation, episode_trainer(evaluation, args.task, args.max_steps,
-                                           str(args.checkpoint))
+        return evaluation, evaluation.on(args.task, args.max_steps).trainer
     except ValueError as error:
         sys.exit(f"pixels2legs.render: error: {error}")
 
