@@ -46,6 +46,8 @@ def main() -> None:
     p.add_argument("--max-steps", type=int, default=None,
                    help="LL steps per episode (default: each run's own)")
     args = p.parse_args()
+    if args.max_steps is not None and args.max_steps < 1:
+        p.error("--max-steps must be at least 1")
     exp = Experiment("trajectories", args)
     episodes = 4 if args.small else args.episodes
     results = {}
@@ -62,7 +64,7 @@ def main() -> None:
 
 def turn_statistics(run, grid: int) -> dict:
     spans = [s for path in np.asarray(run.path)[0] for s in decision_spans(path, grid)]
-    if len(spans) < 3:
+    if len(spans) < 3 or np.ptp(np.array(spans), axis=0).min() == 0:  # no correlation defined
         return {"decisions": len(spans)}
     curvature, duration = np.array(spans).T
     sharp = curvature > np.median(curvature)
