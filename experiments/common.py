@@ -81,7 +81,7 @@ class Experiment:
         self.commands: list[str] = []
         self.began = time.perf_counter()
 
-    def solve_run(self, task: str) -> Path:
+    def trained_run(self, task: str) -> Path:
         """The trained policy on ``task`` that the analysis scripts use: the run of ``solve.py``,
         or with ``--cpu`` the best seed of the CPU study ``hrl_vs_flat.py --cpu``."""
         if self.profile != "cpu":
@@ -102,7 +102,7 @@ class Experiment:
     def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
-        if (out / "results.csv").exists():  # done in an earlier call
+        if (out / members.RESULTS_FILE).exists():  # done in an earlier call
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]
@@ -114,7 +114,7 @@ class Experiment:
         if self.call_minutes_left() <= 0:
             self.stop_call(label)
         self.run_sweep(argv)
-        if not (out / "results.csv").exists():
+        if not (out / members.RESULTS_FILE).exists():
             if trained_minutes(out) < self.args.minutes:  # this call's time ran out first
                 self.stop_call(label)
             reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))

@@ -18,7 +18,7 @@ def main() -> None:
     p.add_argument("--task", choices=["cliff", "maze", "goal"], default="goal")
     args = p.parse_args()
     exp = Experiment("latent_space", args)
-    checkpoint = exp.solve_run(args.task)
+    checkpoint = exp.trained_run(args.task)
     grid = "3" if args.small else "7"
     out = exp.results / "latent.png"
     argv = [str(checkpoint), "--grid", grid, "--seconds", "1.0", "--out", str(out)]

@@ -13,7 +13,7 @@ from common import Experiment, parser
 
 def main() -> None:
     exp = Experiment("ll_transfer", parser(__doc__).parse_args())
-    goal_ll, cliff_ll = (str(exp.solve_run(task)) for task in ("goal", "cliff"))
+    goal_ll, cliff_ll = (str(exp.trained_run(task)) for task in ("goal", "cliff"))
     transfers = {"goal LL, frozen": ["--ll-from", goal_ll],
                  "goal LL, fine-tuned": ["--ll-from", goal_ll, "--finetune-ll"]}
     cases = {"maze": {"from scratch": [], **transfers,

@@ -52,7 +52,7 @@ def main() -> None:
     episodes = 4 if args.small else args.episodes
     results = {}
     for task in args.tasks:
-        evaluation = evaluate.Evaluation(exp.solve_run(task)).on(max_steps=args.max_steps)
+        evaluation = evaluate.Evaluation(exp.trained_run(task)).on(max_steps=args.max_steps)
         run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
         evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
         results[task] = {"max_steps": evaluation.config.max_steps,
@@ -64,9 +64,11 @@ def main() -> None:
 
 def turn_statistics(run, grid: int) -> dict:
     spans = [s for path in np.asarray(run.path)[0] for s in decision_spans(path, grid)]
-    if len(spans) < 3 or np.ptp(np.array(spans), axis=0).min() == 0:  # no correlation defined
+    if len(spans) < 3:
         return {"decisions": len(spans)}
     curvature, duration = np.array(spans).T
+    if np.ptp(curvature) == 0 or np.ptp(duration) == 0:  # no correlation defined
+        return {"decisions": len(spans)}
     sharp = curvature > np.median(curvature)
     return {"decisions": len(spans),
             "pearson": float(np.corrcoef(curvature, duration)[0, 1]),

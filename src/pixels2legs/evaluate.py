@@ -53,6 +53,8 @@ class Evaluation:
         own = self.config
         config = dataclasses.replace(own, task=task or own.task,
                                      max_steps=max_steps or own.max_steps)
+        if config == own:
+            return self
         moved = copy.copy(self)
         moved.config, moved.trainer = config, trainer_for(config)
         try:
