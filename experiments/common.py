@@ -103,6 +103,8 @@ class Experiment:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
         if (out / members.RESULTS_FILE).exists():  # done in an earlier call
+            self.commands.append(f"{out.relative_to(ROOT)}: trained earlier (its "
+                                 f"{sweep.SWEEP_FILE} holds the config)")
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]

@@ -3,22 +3,36 @@ the cliff, against learning both levels from scratch; and the negative case, a c
 the maze. Beyond the paper (its stated future work): the transferred LL fine-tuned with the new
 HL (``--finetune-ll``) against keeping it frozen. Three seeds of the new HL each.
 
-The source LLs are the runs of ``experiments/solve.py`` (goal and cliff); run it first.
+The source LLs are the runs of ``experiments/solve.py`` (goal and cliff); run it first. With
+``--cpu`` the source is the cliff LL of the CPU study (``experiments/hrl_vs_flat.py --cpu``; it
+has no goal policy): frozen and fine-tuned on the maze, against the maze from scratch.
 
-    python experiments/ll_transfer.py [--minutes 10] [--small]
+    python experiments/ll_transfer.py [--minutes 10] [--small | --cpu]
 """
 
 from common import Experiment, parser
 
 
-def main() -> None:
-    exp = Experiment("ll_transfer", parser(__doc__).parse_args())
+def transfers(source: str, ll_run: str) -> dict[str, list[str]]:
+    """The settings that move ``ll_run``'s LL: frozen and fine-tuned with the new HL."""
+    return {f"{source} LL, frozen": ["--ll-from", ll_run],
+            f"{source} LL, fine-tuned": ["--ll-from", ll_run, "--finetune-ll"]}
+
+
+def paper_cases(exp: Experiment) -> dict[str, dict[str, list[str]]]:
     goal_ll, cliff_ll = (str(exp.trained_run(task)) for task in ("goal", "cliff"))
-    transfers = {"goal LL, frozen": ["--ll-from", goal_ll],
-                 "goal LL, fine-tuned": ["--ll-from", goal_ll, "--finetune-ll"]}
-    cases = {"maze": {"from scratch": [], **transfers,
-                      "cliff LL, frozen (negative case)": ["--ll-from", cliff_ll]},
-             "cliff": {"from scratch": [], **transfers}}
+    return {"maze": {"from scratch": [], **transfers("goal", goal_ll),
+                     "cliff LL, frozen (negative case)": ["--ll-from", cliff_ll]},
+            "cliff": {"from scratch": [], **transfers("goal", goal_ll)}}
+
+
+def cpu_cases(exp: Experiment) -> dict[str, dict[str, list[str]]]:
+    return {"maze": {"from scratch": [], **transfers("cliff", str(exp.trained_run("cliff")))}}
+
+
+def main() -> None:
+    exp = Experiment("ll_transfer", parser(__doc__, cpu_study=True).parse_args())
+    cases = cpu_cases(exp) if exp.profile == "cpu" else paper_cases(exp)
     exp.finish({task: exp.compare(task, {label: ["--task", task, *options]
                                          for label, options in settings.items()},
                                   f"{task}: a transferred LL against learning from scratch")
