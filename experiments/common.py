@@ -103,7 +103,7 @@ class Experiment:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
         if (out / members.RESULTS_FILE).exists():  # done in an earlier call
-            self.commands.append(f"{out.relative_to(ROOT)}: trained earlier (its "
+            self.commands.append(f"{out.relative_to(ROOT.parent)}: trained earlier (its "
                                  f"{sweep.SWEEP_FILE} holds the config)")
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
@@ -134,8 +134,13 @@ class Experiment:
         raise SystemExit(0)
 
     def run_sweep(self, argv: list[str]) -> None:
-        self.commands.append("python -m pixels2legs.sweep " + shlex.join(argv))
+        self.record("sweep", argv)
         sweep.main(argv)
+
+    def record(self, module: str, argv: list[str]) -> None:
+        """Note ``python -m pixels2legs.<module> argv`` in meta.json, paths from the repo root."""
+        command = f"python -m pixels2legs.{module} " + shlex.join(argv)
+        self.commands.append(command.replace(f"{ROOT.parent}/", ""))
 
     def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
         """Three seeds of every setting (label: sweep options), their curves in ``file``.png

@@ -22,12 +22,12 @@ def main() -> None:
     grid = "3" if args.small else "7"
     out = exp.results / "latent.png"
     argv = [str(checkpoint), "--grid", grid, "--seconds", "1.0", "--out", str(out)]
-    exp.commands.append("python -m pixels2legs.latent " + " ".join(argv))
+    exp.record("latent", argv)
     latent.main(argv)
     rows = json.loads(out.with_suffix(".json").read_text())
     forward = [r["forward_m"] for r in rows]
     turns = [r["turn_rad"] for r in rows]
-    exp.finish({"task": args.task, "ll": str(checkpoint.relative_to(ROOT)),
+    exp.finish({"task": args.task, "ll": str(checkpoint.relative_to(ROOT.parent)),
                 "commands": len(rows), "forward_m": [min(forward), max(forward)],
                 "turn_rad": [min(turns), max(turns)],
                 "fell": sum(r["min_height_m"] < 0.25 for r in rows)})

@@ -69,7 +69,7 @@ def start(exp: Experiment, task: str) -> tuple[train.Run, list[dict]]:
     shutil.rmtree(run_dir, ignore_errors=True)
     options = ["--task", task, "--run-dir", str(run_dir), "--iterations", "0"]
     run = train.prepare(train.parse_args(options + (SMALL_POPULATION if exp.args.small else [])))
-    exp.commands.append("python -m pixels2legs.train " + " ".join(options[:2]))
+    exp.record("train", options[:2])
     return run, []
 
 
