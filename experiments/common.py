@@ -185,6 +185,15 @@ class Experiment:
             results.setdefault("scripts", {})[name] = self.script
         self.finish(results)
 
+    def finish_tasks(self, results: dict[str, dict]) -> None:
+        """Finish ``meta.json`` with each task's result beside the card, date and commands that
+        made it; the tasks of earlier calls (``--tasks`` run one at a time) stay."""
+        merged = self.earlier_results()
+        for task, result in results.items():
+            merged[task] = {**result, **machine(), "script": self.script,
+                            "commands": self.commands}
+        self.finish(merged)
+
     def earlier_results(self) -> dict:
         """The results in this experiment's ``meta.json`` so far (for scripts that add to it)."""
         meta = self.results / "meta.json"

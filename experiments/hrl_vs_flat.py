@@ -12,10 +12,12 @@ def main() -> None:
     p.add_argument("--tasks", nargs="+", default=["cliff", "maze", "goal"])
     args = p.parse_args()
     exp = Experiment("hrl_vs_flat", args)
-    exp.finish({task: exp.compare(task, {HIERARCHICAL: ["--task", task],
-                                         "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]},
-                                  f"{task}: hierarchical against flat, 3 seeds each")
-                for task in args.tasks})
+    settings = {task: {HIERARCHICAL: ["--task", task],
+                       "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]}
+                for task in args.tasks}
+    exp.finish_tasks({task: exp.compare(task, settings[task],
+                                        f"{task}: hierarchical against flat, 3 seeds each")
+                      for task in args.tasks})
 
 
 if __name__ == "__main__":

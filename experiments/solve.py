@@ -19,7 +19,7 @@ import dataclasses
 import shutil
 import time
 
-from common import SMALL_POPULATION, Experiment, machine, parser
+from common import SMALL_POPULATION, Experiment, parser
 
 from pixels2legs import checkpoints, evaluate, progress, train
 
@@ -104,11 +104,7 @@ def main() -> None:
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    results = exp.earlier_results()  # the other tasks' results stay, each with its card and date
-    for task in args.tasks:
-        result = solve(exp, task, args.chunk, args.minutes)
-        results[task] = {**result, **machine(), "script": exp.script}
-    exp.finish(results)
+    exp.finish_tasks({task: solve(exp, task, args.chunk, args.minutes) for task in args.tasks})
 
 
 if __name__ == "__main__":

@@ -59,7 +59,7 @@ def main() -> None:
                          **evaluate.summarize(task, run)}
         if task == "cliff" and evaluation.config.schedule.variable:
             results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
-    exp.finish(results)
+    exp.finish_tasks(results)
 
 
 def turn_statistics(run, grid: int) -> dict:
