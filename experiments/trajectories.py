@@ -3,7 +3,7 @@ test of the paper's observation that the HL decides more often in sharp turns: t
 between the path's curvature over each decision's span and the duration the HL chose for it.
 
 The policies are the runs of ``experiments/solve.py``; run it first. With ``--cpu`` they are the
-best seeds of ``experiments/hrl_vs_flat.py --cpu`` (so far only the cliff: ``--tasks cliff``).
+best seeds of ``experiments/hrl_vs_flat.py --cpu`` (the cliff and the maze; it has no goal run).
 
     python experiments/trajectories.py [--tasks cliff maze goal] [--episodes 256] \
         [--max-steps N] [--small | --cpu]
@@ -12,7 +12,7 @@ best seeds of ``experiments/hrl_vs_flat.py --cpu`` (so far only the cliff: ``--t
 """
 
 import numpy as np
-from common import Experiment, parser
+from common import ROOT, Experiment, parser
 
 from pixels2legs import evaluate
 
@@ -52,10 +52,12 @@ def main() -> None:
     episodes = 4 if args.small else args.episodes
     results = {}
     for task in args.tasks:
-        evaluation = evaluate.Evaluation(exp.trained_run(task)).on(max_steps=args.max_steps)
+        policy = exp.trained_run(task)
+        evaluation = evaluate.Evaluation(policy).on(max_steps=args.max_steps)
         run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
         evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
-        results[task] = {"max_steps": evaluation.config.max_steps,
+        results[task] = {"policy": str(policy.relative_to(ROOT.parent)),
+                         "max_steps": evaluation.config.max_steps,
                          **evaluate.summarize(task, run)}
         if task == "cliff" and evaluation.config.schedule.variable:
             results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
