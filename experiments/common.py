@@ -21,6 +21,7 @@ import csv
 import datetime
 import json
 import shlex
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -148,6 +149,10 @@ class Experiment:
         groups = {label: self.seeds(f"{file}-{slug(label)}", options)
                   for label, options in settings.items()}
         self.curves(file, groups, title)
+        for label, run_dirs in groups.items():  # each sweep's evaluations, trained and untrained
+            for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
+                shutil.copy(run_dirs[0].parent.parent / table,
+                            self.results / f"{file}-{slug(label)}-{table}")
         return {label: summary(run_dirs) for label, run_dirs in groups.items()}
 
     def curves(self, file: str, groups: dict[str, list[Path]], title: str,
