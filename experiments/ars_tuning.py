@@ -13,7 +13,7 @@ the label is the task, with the number of directions where given.
 
 import shutil
 
-from common import Experiment, machine, parser
+from common import Experiment, parser
 
 from pixels2legs import members, progress
 
@@ -38,11 +38,9 @@ def main() -> None:
     shutil.copy(sweep_dir / "sweep.png", exp.results / f"{label}-sweep.png")
     exp.curves(label, {run.name: [run] for run in runs},
                f"{label}: ARS step size and noise")
-    results = exp.earlier_results()  # the other labels' results stay
-    results[label] = {**machine(), "script": exp.script,
-                      "members": progress.read_rows(sweep_dir / members.RESULTS_FILE),
-                      "untrained": progress.read_rows(sweep_dir / members.UNTRAINED_FILE)}
-    exp.finish(results)
+    exp.finish_entries({label: {
+        "members": progress.read_rows(sweep_dir / members.RESULTS_FILE),
+        "untrained": progress.read_rows(sweep_dir / members.UNTRAINED_FILE)}})
 
 
 if __name__ == "__main__":

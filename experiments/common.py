@@ -35,6 +35,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent
+REPO = ROOT.parent
 SEEDS = ("0", "1", "2")
 # The experiments' population: 256 directions (top 128) x 3 episodes per seed; three seeds in
 # one program are 4608 envs, which leaves time for tens of iterations in ten minutes.
@@ -104,7 +105,7 @@ class Experiment:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
         if (out / members.RESULTS_FILE).exists():  # done in an earlier call
-            self.commands.append(f"{out.relative_to(ROOT.parent)}: trained earlier (its "
+            self.commands.append(f"{from_repo(out)}: trained earlier (its "
                                  f"{sweep.SWEEP_FILE} holds the config)")
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
@@ -141,7 +142,7 @@ class Experiment:
     def record(self, module: str, argv: list[str]) -> None:
         """Note ``python -m pixels2legs.<module> argv`` in meta.json, paths from the repo root."""
         command = f"python -m pixels2legs.{module} " + shlex.join(argv)
-        self.commands.append(command.replace(f"{ROOT.parent}/", ""))
+        self.commands.append(command.replace(f"{REPO}/", ""))
 
     def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
         """Three seeds of every setting (label: sweep options), their curves in ``file``.png
@@ -190,13 +191,14 @@ class Experiment:
             results.setdefault("scripts", {})[name] = self.script
         self.finish(results)
 
-    def finish_tasks(self, results: dict[str, dict]) -> None:
-        """Finish ``meta.json`` with each task's result beside the card, date and commands that
-        made it; the tasks of earlier calls (``--tasks`` run one at a time) stay."""
+    def finish_entries(self, results: dict[str, dict]) -> None:
+        """Finish ``meta.json`` with each entry (a task, or a setting's label) beside the card,
+        date and commands that made it; the entries of earlier calls (``--tasks`` run one at a
+        time) stay."""
         merged = self.earlier_results()
-        for task, result in results.items():
-            merged[task] = {**result, **machine(), "script": self.script,
-                            "commands": self.commands}
+        for key, result in results.items():
+            merged[key] = {**result, **machine(), "script": self.script,
+                           "commands": self.commands}
         self.finish(merged)
 
     def earlier_results(self) -> dict:
@@ -221,6 +223,11 @@ class Experiment:
 def machine() -> dict:
     """The card and the date that a result comes from."""
     return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat()}
+
+
+def from_repo(path: Path) -> str:
+    """``path`` as meta.json names it: from the repository's root."""
+    return str(path.relative_to(REPO))
 
 
 def members_of(sweep_dir: Path) -> list[Path]:

@@ -15,7 +15,7 @@ def main() -> None:
     settings = {task: {HIERARCHICAL: ["--task", task],
                        "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]}
                 for task in args.tasks}
-    exp.finish_tasks({task: exp.compare(task, settings[task],
+    exp.finish_entries({task: exp.compare(task, settings[task],
                                         f"{task}: hierarchical against flat, 3 seeds each")
                       for task in args.tasks})
 

@@ -8,7 +8,7 @@ picks another), or with ``--cpu`` the best seed of ``experiments/hrl_vs_flat.py 
 
 import json
 
-from common import ROOT, Experiment, parser
+from common import Experiment, from_repo, parser
 
 from pixels2legs import latent
 
@@ -27,7 +27,7 @@ def main() -> None:
     rows = json.loads(out.with_suffix(".json").read_text())
     forward = [r["forward_m"] for r in rows]
     turns = [r["turn_rad"] for r in rows]
-    exp.finish({"task": args.task, "ll": str(checkpoint.relative_to(ROOT.parent)),
+    exp.finish({"task": args.task, "ll": from_repo(checkpoint),
                 "commands": len(rows), "forward_m": [min(forward), max(forward)],
                 "turn_rad": [min(turns), max(turns)],
                 "fell": sum(r["min_height_m"] < 0.25 for r in rows)})

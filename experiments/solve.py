@@ -104,7 +104,7 @@ def main() -> None:
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    exp.finish_tasks({task: solve(exp, task, args.chunk, args.minutes) for task in args.tasks})
+    exp.finish_entries({task: solve(exp, task, args.chunk, args.minutes) for task in args.tasks})
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ best seeds of ``experiments/hrl_vs_flat.py --cpu`` (the cliff and the maze; it h
 """
 
 import numpy as np
-from common import ROOT, Experiment, parser
+from common import Experiment, from_repo, parser
 
 from pixels2legs import evaluate
 
@@ -56,12 +56,12 @@ def main() -> None:
         evaluation = evaluate.Evaluation(policy).on(max_steps=args.max_steps)
         run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
         evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
-        results[task] = {"policy": str(policy.relative_to(ROOT.parent)),
+        results[task] = {"policy": from_repo(policy),
                          "max_steps": evaluation.config.max_steps,
                          **evaluate.summarize(task, run)}
         if task == "cliff" and evaluation.config.schedule.variable:
             results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
-    exp.finish_tasks(results)
+    exp.finish_entries(results)
 
 
 def turn_statistics(run, grid: int) -> dict:
