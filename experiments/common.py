@@ -48,6 +48,7 @@ CPU_STUDY = ["--directions", "32", "--top", "16", "--episodes", "1", "--max-step
              "--iterations", "40"]
 PROFILE_CONFIGS = {"small": SMALL, "cpu": CPU_STUDY}
 EVAL_EPISODES = {"small": "4", "cpu": "32", "": "256"}
+COMMAND_FILE = "command.txt"  # in each sweep directory: the command that began it
 HIERARCHICAL = "hierarchical (hrl)"  # hrl_vs_flat's label of the hierarchical policy
 
 
@@ -105,13 +106,16 @@ class Experiment:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
         if (out / members.RESULTS_FILE).exists():  # done in an earlier call
-            self.commands.append(f"{from_repo(out)}: trained earlier (its "
-                                 f"{sweep.SWEEP_FILE} holds the config)")
+            self.commands.append(earlier_command(out))
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]
-        if (out / sweep.SWEEP_FILE).exists():
+        if (out / sweep.SWEEP_FILE).exists():  # begun in an earlier call
+            self.commands.append(earlier_command(out))
             argv = ["--resume", str(out), "--quiet"]
+        else:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / COMMAND_FILE).write_text(command_line("sweep", argv) + "\n")
         left = self.args.minutes - trained_minutes(out)
         if not self.profile:
             argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
@@ -141,8 +145,7 @@ class Experiment:
 
     def record(self, module: str, argv: list[str]) -> None:
         """Note ``python -m pixels2legs.<module> argv`` in meta.json, paths from the repo root."""
-        command = f"python -m pixels2legs.{module} " + shlex.join(argv)
-        self.commands.append(command.replace(f"{REPO}/", ""))
+        self.commands.append(command_line(module, argv))
 
     def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
         """Three seeds of every setting (label: sweep options), their curves in ``file``.png
@@ -218,6 +221,21 @@ class Experiment:
                 "script": self.script, "commands": self.commands, "results": results}
         (self.results / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
         print(json.dumps(results, indent=2))
+
+
+def command_line(module: str, argv: list[str]) -> str:
+    """``python -m pixels2legs.<module> argv`` with its paths from the repo root."""
+    return f"python -m pixels2legs.{module} {shlex.join(argv)}".replace(f"{REPO}/", "")
+
+
+def earlier_command(sweep_dir: Path) -> str:
+    """The command that began ``sweep_dir`` in an earlier call, as its ``command.txt`` keeps it
+    (or a pointer to its config where it has none)."""
+    kept = sweep_dir / COMMAND_FILE
+    if kept.exists():
+        return kept.read_text().strip()
+    return (f"{from_repo(sweep_dir)}: begun in an earlier call (its {sweep.SWEEP_FILE} holds "
+            "the config)")
 
 
 def machine() -> dict:

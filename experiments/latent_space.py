@@ -1,7 +1,8 @@
 """Latent space analysis: a uniform 7x7 grid over the 2-D latent space fed to the trained goal
 LL for 1 s each from standing (``python -m pixels2legs.latent``): XY trajectories colour-coded by
-command and the grid of arrows. The LL is the goal run of ``experiments/solve.py`` (``--task``
-picks another), or with ``--cpu`` the best seed of ``experiments/hrl_vs_flat.py --cpu``.
+command and the grid of arrows, in ``<task>.png`` and ``<task>.json``. The LL is the goal run of
+``experiments/solve.py`` (``--task`` picks another), or with ``--cpu`` the best seed of
+``experiments/hrl_vs_flat.py --cpu``; ``meta.json`` keeps each task's summary.
 
     python experiments/latent_space.py [--task goal] [--small | --cpu]
 """
@@ -20,17 +21,17 @@ def main() -> None:
     exp = Experiment("latent_space", args)
     checkpoint = exp.trained_run(args.task)
     grid = "3" if args.small else "7"
-    out = exp.results / "latent.png"
+    out = exp.results / f"{args.task}.png"
     argv = [str(checkpoint), "--grid", grid, "--seconds", "1.0", "--out", str(out)]
     exp.record("latent", argv)
     latent.main(argv)
     rows = json.loads(out.with_suffix(".json").read_text())
     forward = [r["forward_m"] for r in rows]
     turns = [r["turn_rad"] for r in rows]
-    exp.finish({"task": args.task, "ll": from_repo(checkpoint),
-                "commands": len(rows), "forward_m": [min(forward), max(forward)],
-                "turn_rad": [min(turns), max(turns)],
-                "fell": sum(r["min_height_m"] < 0.25 for r in rows)})
+    exp.finish_entries({args.task: {"ll": from_repo(checkpoint), "latent_commands": len(rows),
+                                    "forward_m": [min(forward), max(forward)],
+                                    "turn_rad": [min(turns), max(turns)],
+                                    "fell": sum(r["min_height_m"] < 0.25 for r in rows)}})
 
 
 if __name__ == "__main__":

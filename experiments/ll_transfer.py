@@ -4,8 +4,9 @@ the maze. Beyond the paper (its stated future work): the transferred LL fine-tun
 HL (``--finetune-ll``) against keeping it frozen. Three seeds of the new HL each.
 
 The source LLs are the runs of ``experiments/solve.py`` (goal and cliff); run it first. With
-``--cpu`` the source is the cliff LL of the CPU study (``experiments/hrl_vs_flat.py --cpu``; it
-has no goal policy): frozen and fine-tuned on the maze, against the maze from scratch.
+``--cpu`` the sources are the goal and cliff LLs of the CPU study (``experiments/hrl_vs_flat.py
+--cpu``), each frozen and fine-tuned: the goal LL on the maze and the cliff, the cliff LL on the
+maze.
 
     python experiments/ll_transfer.py [--minutes 10] [--small | --cpu]
 """
@@ -27,7 +28,10 @@ def paper_cases(exp: Experiment) -> dict[str, dict[str, list[str]]]:
 
 
 def cpu_cases(exp: Experiment) -> dict[str, dict[str, list[str]]]:
-    return {"maze": {"from scratch": [], **transfers("cliff", str(exp.trained_run("cliff")))}}
+    goal_ll, cliff_ll = (str(exp.trained_run(task)) for task in ("goal", "cliff"))
+    return {"maze": {"from scratch": [], **transfers("cliff", cliff_ll),
+                     **transfers("goal", goal_ll)},
+            "cliff": {"from scratch": [], **transfers("goal", goal_ll)}}
 
 
 def main() -> None:

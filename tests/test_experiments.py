@@ -1,0 +1,52 @@
+"""The experiment scripts' bookkeeping (``experiments/common.py``): where a result's command is
+kept and how ``meta.json`` adds up over calls. No training, no compilation."""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+import common  # noqa: E402
+
+
+@pytest.fixture
+def experiment(tmp_path, monkeypatch):
+    """An Experiment of the CPU study whose work and results live under ``tmp_path``."""
+    monkeypatch.setattr(common, "ROOT", tmp_path / "experiments")
+    monkeypatch.setattr(common, "REPO", tmp_path)
+    args = argparse.Namespace(small=False, cpu=True, minutes=10.0, stop_after=None)
+    return common.Experiment("study", args)
+
+
+def test_labels_become_directory_names():
+    assert common.slug(common.HIERARCHICAL) == "hierarchical-hrl"
+    assert common.slug("cliff LL, fine-tuned") == "cliff-LL-fine-tuned"
+
+
+def test_commands_are_named_from_the_repo_root(experiment, tmp_path):
+    line = common.command_line("sweep", ["--out", str(tmp_path / "experiments" / "work" / "x")])
+    assert line == "python -m pixels2legs.sweep --out experiments/work/x"
+
+
+def test_a_sweep_of_an_earlier_call_keeps_its_command(experiment):
+    sweep_dir = experiment.work / "maze-from-scratch"
+    sweep_dir.mkdir(parents=True)
+    assert "begun in an earlier call" in common.earlier_command(sweep_dir)
+    (sweep_dir / common.COMMAND_FILE).write_text("python -m pixels2legs.sweep --task maze\n")
+    assert common.earlier_command(sweep_dir) == "python -m pixels2legs.sweep --task maze"
+
+
+def test_entries_of_earlier_calls_stay_in_meta(experiment):
+    experiment.commands = ["first"]
+    experiment.finish_entries({"cliff": {"eval_return": 1.6}})
+    experiment.commands = ["second"]
+    experiment.finish_entries({"maze": {"eval_return": 1.4}})
+    meta = json.loads((experiment.results / "meta.json").read_text())
+    assert set(meta["results"]) == {"cliff", "maze"}
+    assert meta["results"]["cliff"]["commands"] == ["first"]
+    assert meta["results"]["maze"]["commands"] == ["second"]
+    assert meta["results"]["maze"]["card"] == meta["card"]
+    assert experiment.results == experiment.work.parents[2] / "results" / "study" / "cpu-1000"
