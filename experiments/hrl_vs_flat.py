@@ -16,8 +16,8 @@ def main() -> None:
                        "flat CNN (cnn)": ["--task", task, "--policy", "cnn"]}
                 for task in args.tasks}
     exp.finish_entries({task: exp.compare(task, settings[task],
-                                        f"{task}: hierarchical against flat, 3 seeds each")
-                      for task in args.tasks})
+                                          f"{task}: hierarchical against flat, 3 seeds each")
+                        for task in args.tasks})
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ test of the paper's observation that the HL decides more often in sharp turns: t
 between the path's curvature over each decision's span and the duration the HL chose for it.
 
 The policies are the runs of ``experiments/solve.py``; run it first. With ``--cpu`` they are the
-best seeds of ``experiments/hrl_vs_flat.py --cpu`` (the cliff and the maze; it has no goal run).
+best hierarchical seeds of ``experiments/hrl_vs_flat.py --cpu`` on each task.
 
     python experiments/trajectories.py [--tasks cliff maze goal] [--episodes 256] \
         [--max-steps N] [--small | --cpu]
