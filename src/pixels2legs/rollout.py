@@ -5,8 +5,10 @@ How the HL's timing maps onto the program. An episode is a ``lax.while_loop`` ov
 env of the batch, then runs an inner ``lax.scan`` of the LL, PMTG and physics for ``block``
 steps. The HL therefore runs once per block, never per step: an env whose command is not yet
 due keeps it and the new HL output is dropped (a select, which is cheap: the cost is the HL
-pass itself). The loop stops as soon as every env of the batch has finished. No per-step
-history is kept: memory grows with the batch, not with the episode length.
+pass itself). The loop stops as soon as every env of the batch has finished, but a block always
+runs whole: where the episode's length is no multiple of the block, envs that finish inside a
+block stay frozen to its end (1000 steps at period 300 cost 1200). No per-step history is kept:
+memory grows with the batch, not with the episode length.
 
 - Fixed period P (1, 50, 150, 300): block = P, and every HL pass is used.
 - Variable: block = ``grid`` (50 by default). The HL's first output u in [-1, 1] gives a
