@@ -22,8 +22,8 @@ def main() -> None:
                    help="the HL periods to train (default: all)")
     args = p.parse_args()
     exp = Experiment("hl_period", args)
-    results = exp.compare("goal", {f"HL period {p}": ["--task", "goal", "--hl-period", p]
-                                   for p in args.periods},
+    results = exp.compare("goal", {f"HL period {period}": ["--task", "goal", "--hl-period", period]
+                                   for period in args.periods},
                           "goal finding: how often the HL decides")
     if exp.profile != "cpu":
         speed_table(exp)
