@@ -17,6 +17,7 @@ cpu_study=True)`` also take ``--cpu``: the short-episode config of the report's 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import datetime
 import json
@@ -82,6 +83,7 @@ class Experiment:
                         "": ROOT / "results" / name}[self.profile]
         self.results.mkdir(parents=True, exist_ok=True)
         self.commands: list[str] = []
+        self.commands_of: dict[str, list[str]] = {}  # an entry's own commands (see entry)
         self.began = time.perf_counter()
 
     def trained_run(self, task: str) -> Path:
@@ -115,7 +117,9 @@ class Experiment:
             argv = ["--resume", str(out), "--quiet"]
         else:
             out.mkdir(parents=True, exist_ok=True)
-            (out / COMMAND_FILE).write_text(command_line("sweep", argv) + "\n")
+            # the whole run's cap: each call's --minutes below is what is left of it
+            capped = argv if self.profile else [*argv, "--minutes", f"{self.args.minutes:g}"]
+            (out / COMMAND_FILE).write_text(command_line("sweep", capped) + "\n")
         left = self.args.minutes - trained_minutes(out)
         if not self.profile:
             argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
@@ -147,11 +151,19 @@ class Experiment:
         """Note ``python -m pixels2legs.<module> argv`` in meta.json, paths from the repo root."""
         self.commands.append(command_line(module, argv))
 
+    @contextlib.contextmanager
+    def entry(self, key: str):
+        """The commands run inside are ``key``'s own in ``meta.json`` (``finish_entries``)."""
+        start = len(self.commands)
+        yield
+        self.commands_of[key] = self.commands[start:]
+
     def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
         """Three seeds of every setting (label: sweep options), their curves in ``file``.png
-        and .csv, and each setting's evaluation summary."""
-        groups = {label: self.seeds(f"{file}-{slug(label)}", options)
-                  for label, options in settings.items()}
+        and .csv, and each setting's evaluation summary; its commands are ``file``'s entry."""
+        with self.entry(file):
+            groups = {label: self.seeds(f"{file}-{slug(label)}", options)
+                      for label, options in settings.items()}
         self.curves(file, groups, title)
         for label, run_dirs in groups.items():  # each sweep's evaluations, trained and untrained
             for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
@@ -196,12 +208,12 @@ class Experiment:
 
     def finish_entries(self, results: dict[str, dict]) -> None:
         """Finish ``meta.json`` with each entry (a task, or a setting's label) beside the card,
-        date and commands that made it; the entries of earlier calls (``--tasks`` run one at a
-        time) stay."""
+        date and commands that made it (its own, where it ran inside ``entry``, else all of this
+        call's); the entries of earlier calls (``--tasks`` run one at a time) stay."""
         merged = self.earlier_results()
         for key, result in results.items():
             merged[key] = {**result, **machine(), "script": self.script,
-                           "commands": self.commands}
+                           "commands": self.commands_of.get(key, self.commands)}
         self.finish(merged)
 
     def earlier_results(self) -> dict:

@@ -104,7 +104,11 @@ def main() -> None:
     p.add_argument("--resume", action="store_true", help="continue each task where it stopped")
     args = p.parse_args()
     exp = Experiment("solve", args)
-    exp.finish_entries({task: solve(exp, task, args.chunk, args.minutes) for task in args.tasks})
+    results = {}
+    for task in args.tasks:
+        with exp.entry(task):
+            results[task] = solve(exp, task, args.chunk, args.minutes)
+    exp.finish_entries(results)
 
 
 if __name__ == "__main__":

@@ -50,3 +50,34 @@ def test_entries_of_earlier_calls_stay_in_meta(experiment):
     assert meta["results"]["maze"]["commands"] == ["second"]
     assert meta["results"]["maze"]["card"] == meta["card"]
     assert experiment.results == experiment.work.parents[2] / "results" / "study" / "cpu-1000"
+
+
+def test_each_entry_keeps_its_own_commands(experiment):
+    experiment.record("sweep", ["--task", "goal"])
+    for task in ("cliff", "maze"):
+        with experiment.entry(task):
+            experiment.record("sweep", ["--task", task])
+    experiment.finish_entries({"cliff": {}, "maze": {}, "goal": {}})
+    results = json.loads((experiment.results / "meta.json").read_text())["results"]
+    assert results["cliff"]["commands"] == ["python -m pixels2legs.sweep --task cliff"]
+    assert results["maze"]["commands"] == ["python -m pixels2legs.sweep --task maze"]
+    assert len(results["goal"]["commands"]) == 3  # ran outside any entry: the whole call's
+
+
+def test_a_capped_sweeps_command_file_holds_the_whole_cap(tmp_path, monkeypatch):
+    monkeypatch.setattr(common, "ROOT", tmp_path / "experiments")
+    monkeypatch.setattr(common, "REPO", tmp_path)
+    args = argparse.Namespace(small=False, minutes=10.0, stop_after=None, iterations=5)
+    experiment = common.Experiment("study", args)
+
+    def finished_sweep(argv):  # what a sweep leaves behind, without training one
+        out = Path(argv[argv.index("--out") + 1])
+        (out / common.members.MEMBERS_DIR / "seed-0").mkdir(parents=True)
+        (out / common.members.RESULTS_FILE).write_text("member,mean_return\n")
+        experiment.record("sweep", argv)
+
+    monkeypatch.setattr(experiment, "run_sweep", finished_sweep)
+    experiment.seeds("maze-hrl", ["--task", "maze"])
+    kept = (experiment.work / "maze-hrl" / common.COMMAND_FILE).read_text()
+    assert kept.rstrip().endswith("--quiet --minutes 10")
+    assert experiment.commands[-1].endswith("--quiet --minutes 10.00")  # this call's share
