@@ -251,8 +251,9 @@ def earlier_command(sweep_dir: Path) -> str:
 
 
 def machine() -> dict:
-    """The card and the date that a result comes from."""
-    return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat()}
+    """The card, the date and the library versions that a result comes from."""
+    return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat(),
+            "versions": progress.library_versions()}
 
 
 def from_repo(path: Path) -> str:

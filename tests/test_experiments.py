@@ -2,6 +2,7 @@
 kept and how ``meta.json`` adds up over calls. No training, no compilation."""
 
 import argparse
+import importlib.metadata
 import json
 import sys
 from pathlib import Path
@@ -49,6 +50,7 @@ def test_entries_of_earlier_calls_stay_in_meta(experiment):
     assert meta["results"]["cliff"]["commands"] == ["first"]
     assert meta["results"]["maze"]["commands"] == ["second"]
     assert meta["results"]["maze"]["card"] == meta["card"]
+    assert meta["versions"]["mujoco"] == importlib.metadata.version("mujoco")
     assert experiment.results == experiment.work.parents[2] / "results" / "study" / "cpu-1000"
 
 

@@ -4,6 +4,7 @@ One CLI run per task (cliff: variable HL; maze: fixed period 50; goal: the flat 
 is shared by every test; resume and transfer reuse the cliff run's compiled program.
 """
 
+import importlib.metadata
 import json
 import os
 import shutil
@@ -43,6 +44,7 @@ def test_a_cli_run_writes_config_logs_and_checkpoints(runs, task):
     assert (run_dir / progress.PLOT_FILE).stat().st_size > 1000
     summary = json.loads((run_dir / progress.SUMMARY_FILE).read_text())
     assert summary["compile_s"] > 0 and summary["env_steps_total"] > 0
+    assert summary["versions"]["mujoco-mjx"] == importlib.metadata.version("mujoco-mjx")
     assert not np.array_equal(flat(params_of(run_dir, 0)), flat(params_of(run_dir, 2)))
 
 

@@ -502,7 +502,8 @@ def profile_table(config: trainer.TrainConfig, rows: list[dict]) -> str:
 def write_results(out: Path, part: str, rows: list[dict], table: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     meta = {"part": part, "device": device_name(), "date": date.today().isoformat(),
-            "jax": jax.__version__, "python": platform.python_version(), "command": sys.argv}
+            "python": platform.python_version(), "versions": progress.library_versions(),
+            "command": sys.argv}
     (out / f"{part}.json").write_text(json.dumps({**meta, "rows": rows}, indent=2))
     (out / f"{part}.md").write_text(f"{meta['device']}, {meta['date']}\n\n{table}\n")
 

@@ -1,5 +1,5 @@
 """Training progress: a progress bar, ``progress.csv``, TensorBoard scalars, the learning-curve
-PNG and ``summary.json`` of a run directory.
+PNG and ``summary.json`` of a run directory, and the library versions every result records.
 
 On resume the CSV keeps only the rows up to the restored iteration, so that a run that was killed
 and continued logs each iteration once.
@@ -8,6 +8,7 @@ and continued logs each iteration once.
 from __future__ import annotations
 
 import csv
+import importlib.metadata
 import json
 import sys
 import time
@@ -92,8 +93,22 @@ class ProgressLog:
                    "steps_per_s_this_run": self.run_steps / max(self.run_seconds, 1e-9),
                    "wall_s_this_run": time.perf_counter() - self.started,
                    "envs_per_iteration": self.envs, "device": str(jax.devices()[0].device_kind),
-                   "peak_device_bytes": peak_device_bytes()}
+                   "peak_device_bytes": peak_device_bytes(), "versions": library_versions()}
         (self.run_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
+
+
+# the physics and the compiler: another release of these can change a run's numbers
+LIBRARIES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "brax", "flax")
+
+
+def library_versions() -> dict[str, str]:
+    """The installed version of each of ``LIBRARIES`` (for a result's record)."""
+    def version(name: str) -> str:
+        try:
+            return importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            return "not installed"
+    return {name: version(name) for name in LIBRARIES}
 
 
 def peak_device_bytes() -> int | None:
