@@ -9,11 +9,12 @@
 A run directory (``--run-dir``, default ``runs/<task>-<policy>-seed<N>-<time>``) receives the
 resolved config (``config.json``), one CSV row and TensorBoard scalars per iteration, orbax
 checkpoints every ``--checkpoint-every`` iterations and at the end, a learning-curve PNG and
-``summary.json`` (compile time, speed, peak device memory). ``--resume RUN_DIR`` continues from
-the last checkpoint with the run's own config (``--iterations`` may raise the target) and ends
-with the same parameters as an uninterrupted run. Every GPU JAX sees takes a share of the
-population; ``--coordinator``, ``--num-processes`` and ``--process-id`` (one process per host)
-join several hosts into one run (``pixels2legs.hosts``, ``docs/multi-gpu.md``).
+``summary.json`` (compile time, speed, peak device memory, library versions). ``--resume
+RUN_DIR`` continues from the last checkpoint with the run's own config (``--iterations`` may
+raise the target) and ends with the same parameters as an uninterrupted run. Every GPU JAX sees
+takes a share of the population; ``--coordinator``, ``--num-processes`` and ``--process-id``
+(one process per host) join several hosts into one run (``pixels2legs.hosts``,
+``docs/multi-gpu.md``).
 """
 
 from __future__ import annotations
