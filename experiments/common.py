@@ -251,7 +251,8 @@ def earlier_command(sweep_dir: Path) -> str:
 
 
 def machine() -> dict:
-    """The card, the date and the library versions that a result comes from."""
+    """The card, the date and the library versions of this call (a sweep trained in an earlier
+    call has its own in its members' ``summary.json``)."""
     return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat(),
             "versions": progress.library_versions()}
 
