@@ -14,12 +14,22 @@ import common  # noqa: E402
 
 
 @pytest.fixture
-def experiment(tmp_path, monkeypatch):
-    """An Experiment of the CPU study whose work and results live under ``tmp_path``."""
+def make_experiment(tmp_path, monkeypatch):
+    """Experiments (``cpu``: of the CPU study, else capped GPU runs) living under ``tmp_path``."""
     monkeypatch.setattr(common, "ROOT", tmp_path / "experiments")
     monkeypatch.setattr(common, "REPO", tmp_path)
-    args = argparse.Namespace(small=False, cpu=True, minutes=10.0, stop_after=None)
-    return common.Experiment("study", args)
+
+    def make(cpu: bool) -> common.Experiment:
+        args = argparse.Namespace(small=False, cpu=cpu, minutes=10.0, stop_after=None,
+                                  iterations=5)
+        return common.Experiment("study", args)
+    return make
+
+
+@pytest.fixture
+def experiment(make_experiment):
+    """An Experiment of the CPU study whose work and results live under ``tmp_path``."""
+    return make_experiment(cpu=True)
 
 
 def test_labels_become_directory_names():
@@ -66,11 +76,8 @@ def test_each_entry_keeps_its_own_commands(experiment):
     assert len(results["goal"]["commands"]) == 3  # ran outside any entry: the whole call's
 
 
-def test_a_capped_sweeps_command_file_holds_the_whole_cap(tmp_path, monkeypatch):
-    monkeypatch.setattr(common, "ROOT", tmp_path / "experiments")
-    monkeypatch.setattr(common, "REPO", tmp_path)
-    args = argparse.Namespace(small=False, minutes=10.0, stop_after=None, iterations=5)
-    experiment = common.Experiment("study", args)
+def test_a_capped_sweeps_command_file_holds_the_whole_cap(make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)
 
     def finished_sweep(argv):  # what a sweep leaves behind, without training one
         out = Path(argv[argv.index("--out") + 1])
