@@ -73,6 +73,16 @@ def test_evaluate_loads_each_run(runs, task, tmp_path, capsys):
     assert "success_rate" in capsys.readouterr().out
 
 
+def test_evaluations_of_one_program_share_its_compilation(runs):
+    first = evaluate.Evaluation(runs["cliff"])
+    first.run(4, 1)
+    traced = first.trainer.episodes._cache_size()
+    again = evaluate.Evaluation(runs["cliff"])  # as solve.py does after each chunk
+    again.run(4, 2)
+    assert again.trainer.episodes is first.trainer.episodes
+    assert again.trainer.episodes._cache_size() == traced
+
+
 def test_an_evaluation_moves_to_longer_episodes_and_leaves_the_original(runs):
     evaluation = evaluate.Evaluation(runs["cliff"])
     steps = evaluation.config.max_steps

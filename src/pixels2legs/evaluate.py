@@ -70,8 +70,7 @@ class Evaluation:
     def run(self, episodes: int, seed: int):
         keys = jax.random.split(jax.random.key(seed), (1, episodes))
         params = jax.tree.map(lambda x: x[None], self.params)
-        run = jax.jit(self.trainer.hierarchy.run, static_argnums=3)
-        return jax.device_get(run(params, self.normalizer, keys, True))
+        return jax.device_get(self.trainer.episodes(params, self.normalizer, keys, True))
 
 
 def summarize(task_name: str, episodes) -> dict:

@@ -112,6 +112,8 @@ class Trainer:
             raise ValueError(f"population 2 x {config.ars.directions} directions does not split "
                              f"over {devices} devices; use a multiple of {devices} directions")
         self.iteration = jax.jit(self._iteration, donate_argnums=0)
+        # (params, normalizer, keys, trace) -> Episodes, traced once per trainer
+        self.episodes = jax.jit(self.hierarchy.run, static_argnums=3)
         self._compiled = None
         self.compile_seconds = 0.0
 
