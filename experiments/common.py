@@ -206,11 +206,12 @@ class Experiment:
             results.setdefault("scripts", {})[name] = self.script
         self.finish(results)
 
-    def finish_entries(self, results: dict[str, dict]) -> None:
+    def finish_entries(self, results: dict[str, dict], **shared) -> None:
         """Finish ``meta.json`` with each entry (a task, or a setting's label) beside the card,
         date and commands that made it (its own, where it ran inside ``entry``, else all of this
-        call's); the entries of earlier calls (``--tasks`` run one at a time) stay."""
-        merged = self.earlier_results()
+        call's), and with ``shared`` (facts of no one run); the entries of earlier calls
+        (``--tasks`` run one at a time) stay."""
+        merged = {**self.earlier_results(), **shared}
         for key, result in results.items():
             merged[key] = {**result, **machine(), "script": self.script,
                            "commands": self.commands_of.get(key, self.commands)}

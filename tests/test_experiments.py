@@ -54,9 +54,10 @@ def test_entries_of_earlier_calls_stay_in_meta(experiment):
     experiment.commands = ["first"]
     experiment.finish_entries({"cliff": {"eval_return": 1.6}})
     experiment.commands = ["second"]
-    experiment.finish_entries({"maze": {"eval_return": 1.4}})
+    experiment.finish_entries({"maze": {"eval_return": 1.4}}, parameters={"hrl": 3275})
     meta = json.loads((experiment.results / "meta.json").read_text())
-    assert set(meta["results"]) == {"cliff", "maze"}
+    assert set(meta["results"]) == {"cliff", "maze", "parameters"}
+    assert meta["results"]["parameters"] == {"hrl": 3275}  # shared: no card or commands added
     assert meta["results"]["cliff"]["commands"] == ["first"]
     assert meta["results"]["maze"]["commands"] == ["second"]
     assert meta["results"]["maze"]["card"] == meta["card"]
