@@ -158,11 +158,14 @@ class Experiment:
         yield
         self.commands_of[key] = self.commands[start:]
 
-    def compare(self, file: str, settings: dict[str, list[str]], title: str) -> dict:
+    def compare(self, file: str, settings: dict[str, list[str]], title: str,
+                sweeps: str | None = None) -> dict:
         """Three seeds of every setting (label: sweep options), their curves in ``file``.png
-        and .csv, and each setting's evaluation summary; its commands are ``file``'s entry."""
+        and .csv, and each setting's evaluation summary; its commands are ``file``'s entry.
+        Sweep directories are named ``<sweeps>-<label>`` (``sweeps`` defaults to ``file``), so
+        figures that give the same ``sweeps`` share the sweep of a setting they both show."""
         with self.entry(file):
-            groups = {label: self.seeds(f"{file}-{slug(label)}", options)
+            groups = {label: self.seeds(f"{sweeps or file}-{slug(label)}", options)
                       for label, options in settings.items()}
         self.curves(file, groups, title)
         for label, run_dirs in groups.items():  # each sweep's evaluations, trained and untrained

@@ -11,6 +11,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 import common  # noqa: E402
+import hl_period  # noqa: E402
 
 
 @pytest.fixture
@@ -35,6 +36,14 @@ def experiment(make_experiment):
 def test_labels_become_directory_names():
     assert common.slug(common.HIERARCHICAL) == "hierarchical-hrl"
     assert common.slug("cliff LL, fine-tuned") == "cliff-LL-fine-tuned"
+
+
+def test_a_subset_of_hl_periods_gets_its_own_figure():
+    assert hl_period.chosen(None, "") == (list(hl_period.PERIODS), "goal")
+    assert hl_period.chosen(None, "cpu") == (["50", "150", "300", "variable"], "goal")
+    assert hl_period.chosen(["variable", "50", "150", "300"], "cpu")[1] == "goal"
+    assert hl_period.chosen(["variable", "1"], "cpu") == (["1", "variable"], "goal-1-variable")
+    assert hl_period.chosen(["50", "150", "300", "variable"], "")[1] == "goal-50-150-300-variable"
 
 
 def test_commands_are_named_from_the_repo_root(experiment, tmp_path):
