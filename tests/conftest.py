@@ -1,7 +1,8 @@
 """Shared, compiled-once fixtures: MJX compiles slowly on a CPU, so every physics test reuses
 one model and one rollout program (``sim.rollout_jit`` at 1500 steps). The session also shares
-one persistent compilation cache, so a program rebuilt in another test, in a CLI subprocess or
-in a notebook's kernel loads instead of compiling again; the notebooks run last for that."""
+one persistent compilation cache, so a program rebuilt in another test, in the other worker
+process, in a CLI subprocess or in a notebook's kernel loads instead of compiling again; the
+notebooks run last for that."""
 
 import os
 import tempfile
@@ -74,5 +75,14 @@ def runs(tmp_path_factory):
 
 
 def pytest_collection_modifyitems(items):
-    """The notebooks last: their kernels then load the programs the other tests compiled."""
+    """The notebooks last: their kernels then load the programs the other tests compiled.
+
+    Under ``pytest -n 2`` (pytest-xdist, the README's command) each worker process builds its own
+    session fixtures, so tests go to the workers in groups that share them: every user of
+    ``runs`` together, every other module as a whole, each notebook alone."""
     items.sort(key=lambda item: "test_notebooks.py" in item.nodeid)
+    for item in items:
+        module = item.path.stem
+        group = ("runs" if "runs" in item.fixturenames
+                 else item.name if module == "test_notebooks" else module)
+        item.add_marker(pytest.mark.xdist_group(group))

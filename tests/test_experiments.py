@@ -100,3 +100,26 @@ def test_a_capped_sweeps_command_file_holds_the_whole_cap(make_experiment, monke
     kept = (experiment.work / "maze-hrl" / common.COMMAND_FILE).read_text()
     assert kept.rstrip().endswith("--quiet --minutes 10")
     assert experiment.commands[-1].endswith("--quiet --minutes 10.00")  # this call's share
+
+
+def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkeypatch):
+    trained = []
+
+    def finished_seeds(label, options):  # a finished sweep of one seed, without training it
+        trained.append(label)
+        sweep_dir = experiment.work / label
+        member = sweep_dir / common.members.MEMBERS_DIR / "seed-0"
+        member.mkdir(parents=True, exist_ok=True)
+        for table in (common.members.RESULTS_FILE, common.members.UNTRAINED_FILE):
+            (sweep_dir / table).write_text(
+                f"member,mean_return,success_rate,iterations\nseed-0,{len(label)},0,5\n")
+        return [member]
+
+    monkeypatch.setattr(experiment, "seeds", finished_seeds)
+    monkeypatch.setattr(experiment, "curves", lambda *args: None)
+    experiment.compare("goal", {"variable": []}, "all periods")
+    subset = experiment.compare("goal-1-variable", {"1": [], "variable": []}, "two",
+                                sweeps="goal")
+    assert trained == ["goal-variable", "goal-1", "goal-variable"]
+    assert subset["variable"]["eval_return"] == len("goal-variable")
+    assert (experiment.results / "goal-1-variable-variable-results.csv").exists()

@@ -1,11 +1,11 @@
 """``python -m pixels2legs.render``: the recorded episode is the evaluation's own, and its MP4 and
 GIF have the frames, size and decision marks that the recording implies.
 
-This process compiles two programs: the render program (the cliff run's episode) and the
-evaluation's ``Hierarchy.run``. The videos are made by the CLI in a subprocess, which loads the
-render program from the session's compilation cache and picks its OpenGL backend itself
-(``MUJOCO_GL`` if set, else EGL or OSMesa), as it does for a user: this process imported mujoco
-before any backend could be chosen.
+This process compiles one program, the render program (the cliff run's episode); the evaluation it
+is checked against is the 4-episode one the ``evaluate`` tests share. The videos are made by the
+CLI in a subprocess, which loads the render program from the session's compilation cache and picks
+its OpenGL backend itself (``MUJOCO_GL`` if set, else EGL or OSMesa), as it does for a user: this
+process imported mujoco before any backend could be chosen.
 """
 
 import os
@@ -71,7 +71,7 @@ def border_colour(frame):
 
 def test_the_recorded_episode_is_the_evaluation_episode(cliff):
     evaluation, hierarchy, trajectory = cliff
-    episodes = evaluation.run(1, evaluate.EVALUATION_SEED)
+    episodes = evaluation.run(4, evaluate.EVALUATION_SEED)  # the first of them is recorded
     np.testing.assert_allclose(trajectory.episode_return, episodes.returns[0, 0], rtol=1e-5)
     assert trajectory.length == episodes.length[0, 0] and trajectory.reason == episodes.reason[0, 0]
     assert int(np.sum(trajectory.decided)) == episodes.decisions[0, 0] >= 1

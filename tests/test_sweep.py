@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import TINY
 
-from pixels2legs import checkpoints, members, progress, search, sweep, train
+from pixels2legs import checkpoints, evaluate, members, progress, search, sweep, train
 from pixels2legs.trainer import TrainConfig, trainer_for
 
 GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
@@ -75,6 +75,8 @@ def test_untrained_rows_score_each_seeds_starting_policy(swept):
     at_start = members.stack([checkpoints.state_from_tree(checkpoints.restore(d, 0), trainer.ravel)
                               for d in dirs])
     scored, _ = members.score_members(members.Members(configs, dirs, trainer, at_start), 2)
+    # restored states are placed as trained ones: the sweep's scoring program serves them
+    assert members.score_program(trainer, 2, evaluate.EVALUATION_SEED)._cache_size() == 1
     rows = progress.read_rows(swept / members.UNTRAINED_FILE)
     assert [int(r["seed"]) for r in rows] == [0, 1] and "success_rate" in rows[0]
     for row, first in zip(rows, (scored[0], scored[2])):

@@ -227,6 +227,7 @@ def score_members(members: Members, episodes: int, seed: int = evaluate.EVALUATI
     seeds, start = starting_states(members)
     theta = jnp.concatenate([members.states.theta, start.theta])
     obs = jax.tree.map(lambda a, b: jnp.concatenate([a, b]), members.states.obs, start.obs)
+    theta, obs = members.trainer.replicated((theta, obs))
     results = jax.device_get(score_program(members.trainer, episodes, seed)(theta, obs))
     task, count = members.configs[0].task, len(members.configs)
     summaries = [evaluate.summarize(task, member(results, i))

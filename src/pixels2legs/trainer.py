@@ -151,6 +151,11 @@ class Trainer:
         return jax.lax.with_sharding_constraint(
             x, NamedSharding(self.mesh, PartitionSpec("population")))
 
+    def replicated(self, tree):
+        """``tree`` on every device of the mesh, as the iteration leaves its state: inputs
+        placed alike (trained or restored from a checkpoint) share one compiled program."""
+        return jax.device_put(tree, NamedSharding(self.mesh, PartitionSpec()))
+
     def _iteration(self, state: ars.ARSState):
         return self.step(state, self.config.ars.rates)
 
