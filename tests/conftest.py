@@ -80,9 +80,11 @@ def pytest_collection_modifyitems(items):
     Under ``pytest -n 2`` (pytest-xdist, the README's command) each worker process builds its own
     session fixtures, so tests go to the workers in groups that share them: every user of
     ``runs`` together, every other module as a whole, each notebook alone."""
-    items.sort(key=lambda item: "test_notebooks.py" in item.nodeid)
+    def is_notebook(item) -> bool:
+        return item.path.stem == "test_notebooks"
+
+    items.sort(key=is_notebook)
     for item in items:
-        module = item.path.stem
         group = ("runs" if "runs" in item.fixturenames
-                 else item.name if module == "test_notebooks" else module)
+                 else item.name if is_notebook(item) else item.path.stem)
         item.add_marker(pytest.mark.xdist_group(group))
