@@ -30,7 +30,7 @@ from pathlib import Path
 import jax
 import matplotlib
 
-from pixels2legs import bench, checkpoints, compile_cache, figures, members, progress, sweep
+from pixels2legs import checkpoints, compile_cache, figures, formatting, members, progress, sweep
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -195,7 +195,7 @@ class Experiment:
     def table(self, name: str, rows: list[dict]) -> None:
         """``name``.csv and ``name``.md of ``rows`` (dicts with the same keys)."""
         progress.write_rows(self.results / f"{name}.csv", rows, list(rows[0]))
-        table = bench.markdown_table(list(rows[0]), [list(r.values()) for r in rows])
+        table = formatting.markdown_table(list(rows[0]), [list(r.values()) for r in rows])
         (self.results / f"{name}.md").write_text(table + "\n")
 
     def add_tables(self, tables: dict[str, list[dict]], **shared) -> None:

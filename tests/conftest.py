@@ -18,9 +18,9 @@ if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from mujoco import mjx  # noqa: E402
 
-from pixels2legs import pmtg, robot, sim, train  # noqa: E402
+from pixels2legs import pmtg, robot, sim, train  # noqa: E402  (first: it imports MJX quietly)
+from mujoco import mjx  # noqa: E402, I001
 
 ROLLOUT_STEPS = 1500
 # The documented open-loop trot (also the demo's default and the benchmark's controls).

@@ -1,4 +1,5 @@
-"""The package installs as a wheel and finds its MJCF files there, not in the checkout."""
+"""The package installs as a wheel and finds its MJCF files and presets there, not in the
+checkout; importing it prints nothing of MJX's unused Warp backend."""
 
 import os
 import subprocess
@@ -8,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from pixels2legs import assets
+from pixels2legs import assets, presets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,10 +30,11 @@ def wheel(tmp_path_factory):
     return path
 
 
-def test_the_wheel_carries_the_mjcf_files(wheel):
+def test_the_wheel_carries_the_mjcf_files_and_the_presets(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     assert "pixels2legs/mjcf/laikago.xml" in names
     assert "pixels2legs/mjcf/scene_flat.xml" in names
+    assert {f"pixels2legs/configs/{name}.json" for name in presets.names()} <= set(names)
 
 
 def test_an_installed_wheel_loads_the_model_outside_the_checkout(wheel, tmp_path):
@@ -49,3 +51,11 @@ def test_an_installed_wheel_loads_the_model_outside_the_checkout(wheel, tmp_path
 
 def test_the_package_in_use_finds_its_mjcf_files():
     assert (assets.mjcf_dir() / assets.ROBOT_FILE).is_file()
+
+
+def test_importing_the_package_prints_no_warp_lines():
+    probe = "import pixels2legs.tasks; print('imported')"
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                            check=True, cwd=ROOT)
+    assert result.stdout.strip() == "imported"
+    assert "warp" not in result.stderr.lower()

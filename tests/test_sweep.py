@@ -72,7 +72,8 @@ def test_untrained_rows_score_each_seeds_starting_policy(swept):
     dirs = [member_dir(swept, seed, step_size) for seed in (0, 1) for step_size in (0.02, 0.04)]
     configs = [TrainConfig.from_dict(checkpoints.load_config_dict(d)) for d in dirs]
     trainer = trainer_for(configs[0])
-    at_start = members.stack([checkpoints.state_from_tree(checkpoints.restore(d, 0), trainer.ravel)
+    at_start = members.stack([checkpoints.state_from_tree(checkpoints.restore(d, 0), trainer.ravel,
+                                                          trainer.config.max_steps)
                               for d in dirs])
     scored, _ = members.score_members(members.Members(configs, dirs, trainer, at_start), 2)
     # restored states are placed as trained ones: the sweep's scoring program serves them

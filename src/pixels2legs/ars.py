@@ -4,7 +4,9 @@ Per iteration: ``ask`` draws N directions delta_k ~ N(0, I) (zero on frozen coor
 returns the antithetic population theta + nu delta_k (rows 0..N-1) and theta - nu delta_k (rows
 N..2N-1); the caller scores every row; ``tell`` keeps the b directions with the largest
 max(r+, r-), and steps theta <- theta + alpha / (b sigma_R) sum_k (r+_k - r-_k) delta_k, with
-sigma_R the std of those 2b returns. ARS maximizes.
+sigma_R the std of those 2b returns. ARS maximizes. ``ARSConfig(optimizer="adam")`` (an option,
+not the paper's) instead steps alpha times Adam's direction (optax's ``scale_by_adam``) for the
+same gradient estimate, with Adam's moments kept in the state.
 
 Observation normalization (the "V2"): ``RunningStats`` holds the count, mean and sum of squared
 deviations of every observation seen in training; the policy sees (x - mean) / std with the
@@ -20,9 +22,11 @@ import dataclasses
 
 import jax
 import jax.numpy as jnp
+import optax
 from flax import struct
 
 MIN_STD = 1e-2  # observation std floor: constant inputs pass through unscaled, not amplified
+OPTIMIZERS = ("ars", "adam")  # the V2-t step itself, or Adam (optax) on its gradient estimate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -32,8 +36,12 @@ class ARSConfig:
     step_size: float = 0.02  # alpha
     noise: float = 0.02  # nu
     episodes: int = 3  # per perturbation; the + and - twins share their worlds
+    optimizer: str = "ars"  # one of OPTIMIZERS; with "adam" the step size is Adam's
 
     def __post_init__(self):
+        if self.optimizer not in OPTIMIZERS:
+            raise ValueError(f"unknown optimizer {self.optimizer!r}; choose one of "
+                             f"{', '.join(OPTIMIZERS)}")
         if self.directions < 1 or self.episodes < 1:
             raise ValueError("ARS needs at least one direction and one episode per direction")
         if not 1 <= self.top <= self.directions:
@@ -93,6 +101,9 @@ class ARSState:
     obs_frozen: jax.Array  # (dim,) bool: inputs whose statistics stay fixed (a frozen LL's)
     key: jax.Array  # uint32 PRNG key data
     iteration: jax.Array
+    horizon: jax.Array  # LL steps of the next training episodes (the trainer's; ARS ignores it)
+    mu: jax.Array  # (P,) Adam's first moment of the gradient estimate (zeros for plain ARS)
+    nu: jax.Array  # (P,) Adam's second moment
 
 
 def stats_init(dim: int) -> RunningStats:
@@ -122,11 +133,17 @@ def normalizer(stats: RunningStats) -> Normalizer:
     return Normalizer(mean=jnp.where(seen, stats.mean, 0.0), std=std)
 
 
-def init(theta: jax.Array, key: jax.Array, obs_dim: int, trainable=None) -> ARSState:
+NO_HORIZON = 2 ** 31 - 1  # a horizon that cuts no episode
+
+
+def init(theta: jax.Array, key: jax.Array, obs_dim: int, trainable=None,
+         horizon: int = NO_HORIZON) -> ARSState:
     trainable = jnp.ones(theta.shape, bool) if trainable is None else jnp.asarray(trainable)
     return ARSState(theta=jnp.asarray(theta, jnp.float32), trainable=trainable.astype(bool),
                     obs=stats_init(obs_dim), obs_frozen=jnp.zeros(obs_dim, bool),
-                    key=jnp.asarray(key, jnp.uint32), iteration=jnp.int32(0))
+                    key=jnp.asarray(key, jnp.uint32), iteration=jnp.int32(0),
+                    horizon=jnp.int32(horizon), mu=jnp.zeros(theta.shape, jnp.float32),
+                    nu=jnp.zeros(theta.shape, jnp.float32))
 
 
 def observe(state: ARSState, sums: ObservationSums) -> ARSState:
@@ -162,6 +179,18 @@ def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Arr
     sigma = jnp.std(jnp.concatenate([plus[top], minus[top]]))
     weights = (plus[top] - minus[top]) / jnp.maximum(sigma, 1e-8)
     step_size = (config.rates if rates is None else rates).step_size
-    step = step_size / config.top * (weights @ deltas[top])
+    if config.optimizer == "adam":
+        direction, state = adam_direction(state, (weights @ deltas[top]) / config.top)
+        step = step_size * direction
+    else:
+        step = step_size / config.top * (weights @ deltas[top])
     theta = jnp.where(state.trainable, state.theta + step, state.theta)
     return state.replace(theta=theta, iteration=state.iteration + 1)
+
+
+def adam_direction(state: ARSState, gradient: jax.Array) -> tuple[jax.Array, ARSState]:
+    """Adam's (optax's) step direction for the ascent ``gradient``, and the state with its
+    moments advanced; the iteration counts Adam's steps."""
+    moments = optax.ScaleByAdamState(count=state.iteration, mu=state.mu, nu=state.nu)
+    direction, moments = optax.scale_by_adam().update(gradient, moments)
+    return direction, state.replace(mu=moments.mu, nu=moments.nu)

@@ -49,11 +49,12 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
-from mujoco import mjx
 from mujoco import rollout as mj_rollout
 
 from pixels2legs import ars, camera, pmtg, policy, profiling, progress, robot, rollout, sim
-from pixels2legs import tasks, trainer
+from pixels2legs import tasks, trainer, xla_options
+from pixels2legs._quiet_mjx import mjx
+from pixels2legs.formatting import count, markdown_table, rate
 
 TROT = pmtg.make_params(**pmtg.NOMINAL)
 
@@ -202,18 +203,6 @@ def depth_error_against_c(task, states, images, envs: int = 4) -> float:
         mjx_depth = np.asarray(images[i]) * task.camera.max_range
         worst = max(worst, float(np.max(np.abs(mjx_depth - reference))))
     return worst
-
-
-def rate(steps_per_s: float) -> str:
-    return f"{steps_per_s / 1e6:.2f} M" if steps_per_s >= 1e6 else f"{steps_per_s / 1e3:.1f} k"
-
-
-count = rate  # the same short form for a number of steps
-
-
-def markdown_table(header: list[str], rows: list[list]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
-    return "\n".join(lines + ["| " + " | ".join(map(str, row)) + " |" for row in rows])
 
 
 def physics_table(rows: list[dict]) -> str:
@@ -401,16 +390,18 @@ def train_config(name: str, directions: int, episodes: int, max_steps: int,
 
 
 def time_training(name: str, directions: int, iterations: int, episodes: int,
-                  max_steps: int, schedule: rollout.Schedule = rollout.Schedule()) -> dict:
+                  max_steps: int, schedule: rollout.Schedule = rollout.Schedule(),
+                  xla: str = xla_options.DEFAULT) -> dict:
     config = train_config(name, directions, episodes, max_steps, schedule)
-    return timed_training(config, iterations)[0]
+    return timed_training(config, iterations, xla=xla)[0]
 
 
-def timed_training(config: trainer.TrainConfig, iterations: int, devices: int | None = None
-                   ) -> tuple[dict, ars.ARSState]:
+def timed_training(config: trainer.TrainConfig, iterations: int, devices: int | None = None,
+                   xla: str = xla_options.DEFAULT) -> tuple[dict, ars.ARSState]:
     """``iterations`` timed ARS iterations from the config's seed on the first ``devices``
-    devices (all by default): the row of the train part, and the state they end in."""
-    program = trainer.trainer_for(config, devices)
+    devices (all by default), compiled with XLA option set ``xla``: the row of the train part,
+    and the state they end in."""
+    program = trainer.trainer_for(config, devices, xla)
     state = program.initial_state(config.seed)
     compiled = program.compiled(state)
     seconds, lived, computed, decisions = [], [], [], []
@@ -423,6 +414,7 @@ def timed_training(config: trainer.TrainConfig, iterations: int, devices: int | 
         computed.append(int(log.computed_steps))
         decisions.append(float(log.mean_decisions) * program.envs)
     return {"task": config.task, "directions": config.ars.directions, "batch": program.envs,
+            "xla": xla, "unroll": config.schedule.unroll,
             "devices": program.mesh.size, "compile_s": program.compile_seconds,
             "iteration_s": seconds,
             "env_steps_per_s": sum(lived) / sum(seconds),
@@ -434,14 +426,18 @@ def timed_training(config: trainer.TrainConfig, iterations: int, devices: int | 
 
 def training_table(rows: list[dict], physics: dict) -> str:
     def cells(r):
-        bare = physics[r["batch"]]["env_steps_per_s"]
+        bare = physics[r["batch"]]["env_steps_per_s"] if r["batch"] in physics else None
         memory = r["peak_device_bytes"]
-        return [r["task"], r["directions"], r["batch"], rate(r["env_steps_per_s"]),
-                rate(r["computed_steps_per_s"]), rate(bare),
-                f"{r['computed_steps_per_s'] / bare:.0%}", f"{r['mean_length']:.0f}",
+        return [r["task"], r["directions"], r["batch"], r.get("xla", xla_options.DEFAULT),
+                r.get("unroll", 1), f"{statistics.median(r['iteration_s']):.2f}",
+                rate(r["env_steps_per_s"]), rate(r["computed_steps_per_s"]),
+                "n/a" if bare is None else rate(bare),
+                "n/a" if bare is None else f"{r['computed_steps_per_s'] / bare:.0%}",
+                f"{r['mean_length']:.0f}",
                 f"{r['compile_s']:.1f}", "n/a" if memory is None else f"{memory / 2 ** 30:.2f}"]
 
-    return markdown_table(["task", "directions", "batch", "lived env steps/s",
+    return markdown_table(["task", "directions", "batch", "XLA options", "unroll",
+                           "iteration (s)", "lived env steps/s",
                            "computed steps/s", "bare physics", "computed / bare",
                            "mean episode length", "compile (s)", "peak memory (GiB)"],
                           [cells(r) for r in rows])
@@ -450,19 +446,21 @@ def training_table(rows: list[dict], physics: dict) -> str:
 def run_training(args: argparse.Namespace, physics_rows: list[dict]) -> None:
     physics = physics_by_batch(physics_rows)
     rows = []
-    for directions in args.directions:
-        for name in args.train_task:
-            row = time_training(name, directions, args.train_iterations, args.train_episodes,
-                                args.train_max_steps)
-            if row["batch"] not in physics:
-                physics[row["batch"]] = time_physics(None, row["batch"], args.steps, args.repeats)
-            rows.append(row)
-            print(f"train {name} x {directions} directions: {rate(row['env_steps_per_s'])} "
-                  f"lived, {rate(row['computed_steps_per_s'])} computed steps/s, compile "
-                  f"{row['compile_s']:.1f} s", flush=True)
-            write_results(args.out, "train", rows, training_table(rows, physics))
-            if len(rows) > 1:
-                plot_scaling(rows, physics, args.out / "scaling.png")
+    variants = [(d, name, xla, unroll) for d in args.directions for name in args.train_task
+                for xla in args.xla for unroll in args.unroll]
+    for directions, name, xla, unroll in variants:
+        row = time_training(name, directions, args.train_iterations, args.train_episodes,
+                            args.train_max_steps, rollout.Schedule(unroll=unroll), xla)
+        if row["batch"] not in physics and not args.no_bare_physics:
+            physics[row["batch"]] = time_physics(None, row["batch"], args.steps, args.repeats)
+        rows.append(row)
+        print(f"train {name} x {directions} directions, XLA {xla}, unroll {unroll}: "
+              f"{statistics.median(row['iteration_s']):.2f} s per iteration, "
+              f"{rate(row['env_steps_per_s'])} lived, {rate(row['computed_steps_per_s'])} "
+              f"computed steps/s, compile {row['compile_s']:.1f} s", flush=True)
+        write_results(args.out, "train", rows, training_table(rows, physics))
+        if len(rows) > 1 and physics and len(args.xla) == len(args.unroll) == 1:
+            plot_scaling(rows, physics, args.out / "scaling.png")
     print(training_table(rows, physics))
 
 
@@ -566,6 +564,13 @@ def add_training_arguments(group) -> None:
                        help="episodes per perturbation")
     group.add_argument("--train-max-steps", type=int, default=defaults.max_steps,
                        help="episode length")
+    group.add_argument("--xla", nargs="+", default=[xla_options.DEFAULT],
+                       choices=list(xla_options.SETS),
+                       help="XLA option sets of the train part (pixels2legs.xla_options)")
+    group.add_argument("--unroll", type=int, nargs="+", default=[defaults.schedule.unroll],
+                       help="LL steps per turn of the rollout's scan, train part")
+    group.add_argument("--no-bare-physics", action="store_true",
+                       help="train part: leave out the bare physics beside each batch")
     group.add_argument("--leave-out", nargs="+", default=list(profiling.STAGES),
                        choices=list(profiling.STAGES), help="stages of the profile part")
     group.add_argument("--device-counts", type=int, nargs="+", default=None,
@@ -580,6 +585,8 @@ def argument_problem(args: argparse.Namespace) -> str | None:
         return "--batch, --worlds-batch, --steps and --repeats must be positive"
     if min(args.directions) < 1 or args.calls < 1 or args.train_episodes < 1:
         return "--directions, --calls and --train-episodes must be positive"
+    if min(args.unroll) < 1:
+        return "--unroll must be at least 1"
     if args.train_iterations < 0 or args.train_max_steps < 1:
         return "--train-iterations must be at least 0 and --train-max-steps at least 1"
     if args.train_iterations == 0 and ({"train", "profile", "devices"} & set(args.part)):

@@ -20,7 +20,8 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
-from mujoco import mjx
+
+from pixels2legs._quiet_mjx import mjx
 
 MIN_RESOLUTION, MAX_RESOLUTION = 4, 128
 WORLD_GEOMGROUP = (1, 0, 0, 0, 0, 0)  # rays hit group 0 (the world) only

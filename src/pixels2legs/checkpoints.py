@@ -71,7 +71,8 @@ def manager(run_dir: Path, keep: int = 3) -> ocp.CheckpointManager:
 def state_tree(state: ars.ARSState, unravel) -> dict:
     return {"params": unravel(state.theta), "trainable": state.trainable,
             "obs": {"count": state.obs.count, "mean": state.obs.mean, "m2": state.obs.m2},
-            "obs_frozen": state.obs_frozen, "key": state.key, "iteration": state.iteration}
+            "obs_frozen": state.obs_frozen, "key": state.key, "iteration": state.iteration,
+            "horizon": state.horizon, "mu": state.mu, "nu": state.nu}
 
 
 def save(mgr: ocp.CheckpointManager, state: ars.ARSState, unravel) -> None:
@@ -140,11 +141,18 @@ def _leaves(tree):
         yield "/".join(str(getattr(k, "key", k)) for k in path), leaf
 
 
-def state_from_tree(tree: dict, ravel) -> ars.ARSState:
+def state_from_tree(tree: dict, ravel, max_steps: int) -> ars.ARSState:
+    """The ARS state of a checkpoint; one written before the horizon curriculum and Adam
+    existed trained on whole episodes of ``max_steps``, with the plain ARS step."""
     obs = tree["obs"]
-    return ars.ARSState(theta=ravel(tree["params"]), trainable=jnp.asarray(tree["trainable"]),
+    theta = ravel(tree["params"])
+    zeros = np.zeros(theta.shape, np.float32)
+    return ars.ARSState(theta=theta, trainable=jnp.asarray(tree["trainable"]),
                         obs=ars.RunningStats(count=jnp.asarray(obs["count"]),
                                              mean=jnp.asarray(obs["mean"]),
                                              m2=jnp.asarray(obs["m2"])),
                         obs_frozen=jnp.asarray(tree["obs_frozen"]),
-                        key=jnp.asarray(tree["key"]), iteration=jnp.asarray(tree["iteration"]))
+                        key=jnp.asarray(tree["key"]), iteration=jnp.asarray(tree["iteration"]),
+                        horizon=jnp.asarray(tree.get("horizon", max_steps), jnp.int32),
+                        mu=jnp.asarray(tree.get("mu", zeros)),
+                        nu=jnp.asarray(tree.get("nu", zeros)))

@@ -13,9 +13,9 @@ from pathlib import Path
 import jax
 import matplotlib
 import numpy as np
-from mujoco import mjx
 
 from pixels2legs import pmtg, robot, sim
+from pixels2legs._quiet_mjx import mjx
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

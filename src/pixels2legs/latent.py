@@ -21,9 +21,9 @@ import jax.numpy as jnp
 import matplotlib
 import numpy as np
 from flax import struct
-from mujoco import mjx
 
 from pixels2legs import compile_cache, evaluate, pmtg, robot, sim
+from pixels2legs._quiet_mjx import mjx
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -134,7 +134,7 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
         tree = checkpoints.restore(run_dir, common)
         checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
         checkpoints.discard_after(run_dir, common)
-        states.append(checkpoints.state_from_tree(tree, trainer.ravel))
+        states.append(checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps))
     return Members(configs, run_dirs, trainer, stack(states))
 
 
@@ -147,7 +147,7 @@ def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):
     key = (trainer, states.theta.shape[0])
     if key not in _COMPILED:
         began = time.perf_counter()
-        program = jax.jit(jax.vmap(trainer.step), donate_argnums=0)
+        program = trainer.jit(jax.vmap(trainer.step), donate_argnums=0)
         _COMPILED[key] = program.lower(states, rates).compile(), time.perf_counter() - began
     return _COMPILED[key]
 
@@ -161,7 +161,7 @@ def score_program(trainer: Trainer, episodes: int, seed: int):
         params = jax.tree.map(lambda x: x[None], trainer.unravel(theta))
         return trainer.hierarchy.run(params, ars.normalizer(obs), keys)
 
-    return jax.jit(jax.vmap(one))
+    return trainer.jit(jax.vmap(one))
 
 
 def member(stacked, i: int):

@@ -15,7 +15,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from pixels2legs import bench
+from pixels2legs import bench, formatting
 
 SCALINGS = ("weak", "strong")
 
@@ -47,7 +47,7 @@ def scaling_rows(args: argparse.Namespace, scaling: str, counts: list[int]) -> l
                                    if scaling == "strong" else None))
         rows.append(row)
         print(f"{scaling} x {n} device(s), {directions} directions: "
-              f"{bench.rate(row['computed_steps_per_s'])} computed steps/s, efficiency "
+              f"{formatting.rate(row['computed_steps_per_s'])} computed steps/s, efficiency "
               f"{row['efficiency']:.0%}", flush=True)
     return rows
 
@@ -56,10 +56,10 @@ def devices_table(rows: list[dict]) -> str:
     def cells(r):
         diff = "n/a" if r["max_param_diff"] is None else f"{r['max_param_diff']:.1e}"
         return [r["scaling"], r["devices"], r["directions"], r["batch"],
-                bench.rate(r["env_steps_per_s"]), bench.rate(r["computed_steps_per_s"]),
+                formatting.rate(r["env_steps_per_s"]), formatting.rate(r["computed_steps_per_s"]),
                 f"{r['efficiency']:.0%}", f"{r['compile_s']:.1f}", diff]
 
-    return bench.markdown_table(["scaling", "devices", "directions", "batch",
+    return formatting.markdown_table(["scaling", "devices", "directions", "batch",
                                  "lived env steps/s", "computed steps/s", "efficiency",
                                  "compile (s)", "max |params - 1 device|"],
                                 [cells(r) for r in rows])

@@ -19,7 +19,10 @@ Three kinds (``PolicyConfig.kind``):
 
 Both levels see observations already normalized (``ars.Normalizer``). The LL starts at zero, as
 in ARS, so that a fresh policy runs the trajectory generator at the middle of its ranges; the HL
-starts from flax's default initialization (a zero CNN would pass ARS no signal).
+starts from flax's default initialization (a zero CNN would pass ARS no signal). With a zero LL
+the HL's command changes nothing at first, so a perturbation of the HL moves the return only
+together with one of the LL; ``ll_command_init`` (an option, not the paper's) starts the LL's
+weights on the command at small random values instead.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ RESIDUAL_SCALE = 0.25  # rad of motor residual at an LL output of 1
 class PolicyConfig:
     kind: str = "hrl"
     latent_dim: int = 2
+    ll_command_init: float = 0.0  # std of the LL's first weights on the command (0: all zero)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -53,6 +57,12 @@ class PolicyConfig:
         if self.latent_dim not in LATENT_DIMS:
             raise ValueError(f"latent dimension {self.latent_dim} is not one of "
                              f"{', '.join(map(str, LATENT_DIMS))}")
+        if not 0.0 <= self.ll_command_init < float("inf"):
+            raise ValueError(f"LL command init {self.ll_command_init} must be zero or a "
+                             "positive standard deviation")
+        if self.ll_command_init and not self.hierarchical:
+            raise ValueError("--ll-command-init sets a hierarchical LL's weights; the cnn "
+                             "policy has no command pathway")
 
     @property
     def resolution(self) -> int:
@@ -140,8 +150,18 @@ class Policy:
         image = jnp.zeros((self.config.resolution,) * 2)
         task_obs = jnp.zeros((self.task_obs_dim,))
         high_args = (image,) if self.config.kind == "cnn" else (image, task_obs)
-        return {"high": self.high_net.init(k_high, *high_args)["params"],
-                "low": self.low_net.init(k_low, jnp.zeros((self.ll_input_dim,)))["params"]}
+        low = self.low_net.init(k_low, jnp.zeros((self.ll_input_dim,)))["params"]
+        if self.config.ll_command_init:
+            k_command = jax.random.fold_in(k_low, 1)
+            low = {**low, "kernel": self.command_weights(k_command, low["kernel"])}
+        return {"high": self.high_net.init(k_high, *high_args)["params"], "low": low}
+
+    def command_weights(self, rng, kernel: jax.Array) -> jax.Array:
+        """``kernel`` with small random weights on the command's rows (the LL's first
+        inputs), so that the HL moves the return from the first iteration on."""
+        rows = (self.command_dim, kernel.shape[1])
+        return kernel.at[:self.command_dim].set(
+            self.config.ll_command_init * jax.random.normal(rng, rows))
 
     def high(self, params, image, task_obs) -> HighOutput:
         if self.config.kind == "cnn":

@@ -72,7 +72,7 @@ class WithoutPhysics(rollout.Hierarchy):
 class WithoutRollout(rollout.Hierarchy):
     """Empty episodes of the right shapes: what is left is the ARS update."""
 
-    def run(self, params, norm, keys, trace=False):
+    def run(self, params, norm, keys, trace=False, horizon=None):
         shape, dim = keys.shape[:2], self.obs_dim
         zeros = jnp.zeros(shape)
         sums = ars.ObservationSums(zeros, jnp.zeros(shape + (dim,)), jnp.zeros(shape + (dim,)))

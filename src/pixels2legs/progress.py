@@ -20,6 +20,7 @@ import numpy as np
 from tqdm import tqdm
 
 from pixels2legs import hosts
+from pixels2legs.formatting import rate
 from pixels2legs.world import Reason
 
 matplotlib.use("Agg")
@@ -30,13 +31,14 @@ PLOT_FILE = "progress.png"
 SUMMARY_FILE = "summary.json"
 REASONS = [reason.name.lower() for reason in Reason if reason != Reason.RUNNING]
 COLUMNS = ["iteration", "env_steps", "mean_return", "max_return", "mean_length",
-           "mean_decisions", "steps_per_s", "lived_share", "seconds", *REASONS]
+           "mean_decisions", "steps_per_s", "lived_share", "seconds", "horizon", *REASONS]
 
 
 class ProgressLog:
     """A run's log; in a multi-host run only process 0 writes and shows it."""
 
-    def __init__(self, run_dir: Path, start: int, iterations: int, envs: int, quiet=False):
+    def __init__(self, run_dir: Path, start: int, iterations: int, envs: int, quiet=False,
+                 minutes: float | None = None):
         from tensorboardX import SummaryWriter
 
         self.run_dir, self.envs, self.writes = run_dir, envs, hosts.primary()
@@ -51,8 +53,11 @@ class ProgressLog:
                         disable=quiet or not self.writes,
                         dynamic_ncols=True, mininterval=1.0 if sys.stderr.isatty() else 30.0)
         self.started = time.perf_counter()
+        self.iterations = iterations
+        self.deadline = None if minutes is None else self.started + 60.0 * minutes
         self.run_seconds = 0.0
         self.run_steps = 0
+        self.run_iterations = 0
 
     def message(self, text: str) -> None:
         self.bar.write(text)
@@ -62,12 +67,14 @@ class ProgressLog:
         self.env_steps += steps
         self.run_seconds += seconds
         self.run_steps += steps
+        self.run_iterations += 1
         row = {"iteration": iteration, "env_steps": self.env_steps,
                "mean_return": float(stats.mean_return), "max_return": float(stats.max_return),
                "mean_length": float(stats.mean_length),
                "mean_decisions": float(stats.mean_decisions),
                "steps_per_s": steps / seconds,
-               "lived_share": steps / max(int(stats.computed_steps), 1), "seconds": seconds}
+               "lived_share": steps / max(int(stats.computed_steps), 1), "seconds": seconds,
+               "horizon": int(stats.horizon)}
         row.update({name: float(stats.reasons[int(Reason[name.upper()])]) for name in REASONS})
         self.rows.append(row)
         if self.writes:
@@ -76,10 +83,20 @@ class ProgressLog:
             for name in COLUMNS[1:]:
                 self.board.add_scalar(name, row[name], iteration)
         self.bar.set_postfix_str(f"return {row['mean_return']:.3f} length "
-                                 f"{row['mean_length']:.0f} {row['steps_per_s'] / 1e6:.2f} M "
+                                 f"{row['mean_length']:.0f} {rate(row['steps_per_s'])} "
                                  "steps/s", refresh=False)
+        self.bar.total = self.expected_last(iteration)
         self.bar.update(1)
         return row
+
+    def expected_last(self, iteration: int) -> int:
+        """The iteration the run will end at: its target, or sooner where ``minutes`` runs
+        out first at this run's pace (so that the bar's ETA is the budget's)."""
+        if self.deadline is None:
+            return self.iterations
+        pace = self.run_seconds / max(self.run_iterations, 1)
+        left = max(self.deadline - time.perf_counter(), 0.0)
+        return min(self.iterations, iteration + 1 + int(left / max(pace, 1e-9)))
 
     def close(self, compile_s: float) -> None:
         self.bar.close()
@@ -141,8 +158,13 @@ def plot(rows: list[dict], path: Path) -> None:
     top.plot(steps, [float(r["max_return"]) for r in rows], label="best perturbation")
     top.set_ylabel("episode return")
     top.legend()
-    bottom.plot(steps, [float(r["mean_length"]) for r in rows], color="tab:green")
-    bottom.set_ylabel("mean episode length (LL steps)")
+    bottom.plot(steps, [float(r["mean_length"]) for r in rows], color="tab:green",
+                label="mean episode length")
+    horizons = [float(r.get("horizon") or "nan") for r in rows]
+    if len(set(horizons)) > 1:  # a horizon curriculum ran
+        bottom.plot(steps, horizons, "--", color="tab:gray", label="horizon (curriculum)")
+        bottom.legend()
+    bottom.set_ylabel("LL steps")
     bottom.set_xlabel("env steps (millions)")
     for axis in (top, bottom):
         axis.grid(alpha=0.3)

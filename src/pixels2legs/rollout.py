@@ -42,6 +42,7 @@ FIXED_PERIODS = (1, 50, 150, 300)
 class Schedule:
     hl_period: str | int = "variable"  # "variable" or one of FIXED_PERIODS
     grid: int = 50  # LL steps between HL passes of the variable schedule
+    unroll: int = 1  # LL steps per turn of the block's scan (a speed setting)
 
     def __post_init__(self):
         if self.hl_period != "variable" and self.hl_period not in FIXED_PERIODS:
@@ -49,6 +50,8 @@ class Schedule:
                              f"{', '.join(map(str, FIXED_PERIODS))}")
         if self.hl_period == "variable" and not 1 <= self.grid <= MIN_DURATION:
             raise ValueError(f"HL grid {self.grid} must lie in [1, {MIN_DURATION}] LL steps")
+        if self.unroll < 1:
+            raise ValueError(f"scan unroll {self.unroll} must be at least 1 LL step")
 
     @property
     def variable(self) -> bool:
@@ -195,20 +198,26 @@ class Hierarchy:
         def one(w, _):
             return self.ll_step(params, norm, w), None
 
-        walker, _ = jax.lax.scan(one, walker, length=self.schedule.block)
+        walker, _ = jax.lax.scan(one, walker, length=self.schedule.block,
+                                 unroll=self.schedule.unroll)
         return walker, mark
 
-    def run(self, params, norm: ars.Normalizer, keys, trace: bool = False) -> Episodes:
-        """Episodes for ``params`` with a leading axis D and ``keys`` (D, E) of worlds."""
+    def run(self, params, norm: ars.Normalizer, keys, trace: bool = False,
+            horizon=None) -> Episodes:
+        """Episodes for ``params`` with a leading axis D and ``keys`` (D, E) of worlds, cut
+        after the block that reaches ``horizon`` LL steps (traced; default: whole episodes).
+        A cut episode keeps what it earned and reports ``Reason.RUNNING``."""
         def over_batch(f):
             return jax.vmap(jax.vmap(f, (None, None, 0)), (0, None, 0))
 
         walkers = jax.vmap(jax.vmap(self.start))(keys)
         path = jnp.full(keys.shape[:2] + (self.num_blocks, 3), jnp.nan) if trace else None
+        horizon = self.task.max_steps if horizon is None else horizon
 
         def running(carry):
             i, w, _ = carry
-            return (i < self.num_blocks) & ~jnp.all(w.env.done)
+            return ((i < self.num_blocks) & (i * self.schedule.block < horizon)
+                    & ~jnp.all(w.env.done))
 
         def advance(carry):
             i, w, p = carry

@@ -12,9 +12,9 @@ import jax
 import jax.numpy as jnp
 import mujoco
 from flax import struct
-from mujoco import mjx
 
 from pixels2legs import pmtg, robot
+from pixels2legs._quiet_mjx import mjx
 
 
 @struct.dataclass

@@ -12,9 +12,9 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 import mujoco
-from mujoco import mjx
 
 from pixels2legs import assets, camera, robot, world
+from pixels2legs._quiet_mjx import mjx
 from pixels2legs.world import EnvState, Metrics, Reason, World
 
 

@@ -28,7 +28,8 @@ from pathlib import Path
 
 import jax
 
-from pixels2legs import ars, checkpoints, compile_cache, hosts, policy, progress, rollout, tasks
+from pixels2legs import ars, checkpoints, compile_cache, curriculum, hosts, policy, presets
+from pixels2legs import progress, rollout, tasks
 from pixels2legs.trainer import TrainConfig, Trainer, iterate, trainer_for
 
 
@@ -55,7 +56,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def add_config_options(parser: argparse.ArgumentParser, leave_out=()) -> None:
     """The options that make up a ``TrainConfig`` (but those in ``leave_out``), and --config."""
-    d, a = TrainConfig(), ars.ARSConfig()
+    d, a, h = TrainConfig(), ars.ARSConfig(), curriculum.Curriculum()
     options = [
         ("--task", dict(default=d.task, help=f"one of {', '.join(tasks.names())}")),
         ("--policy", dict(default=d.policy.kind, help=", ".join(policy.KINDS))),
@@ -64,22 +65,40 @@ def add_config_options(parser: argparse.ArgumentParser, leave_out=()) -> None:
         ("--hl-grid", dict(type=int, default=d.schedule.grid,
                            help="LL steps between HL passes of the variable period")),
         ("--latent-dim", dict(type=int, default=d.policy.latent_dim, help="1, 2, 4, 8")),
+        ("--ll-command-init", dict(type=float, default=d.policy.ll_command_init, metavar="STD",
+                                   help="start the LL's weights on the command at this std "
+                                        "(default 0: zero, as the paper)")),
         ("--seed", dict(type=int, default=d.seed)),
         ("--iterations", dict(type=int, default=None,
                               help=f"ARS iterations (default {d.iterations})")),
         ("--max-steps", dict(type=int, default=d.max_steps, help="LL steps per episode")),
+        ("--horizon-start", dict(type=int, default=h.start, metavar="STEPS",
+                                 help="start training on episodes cut at STEPS LL steps, "
+                                      "lengthened as the population survives them (default: "
+                                      "whole episodes; pixels2legs.curriculum)")),
+        ("--horizon-survival", dict(type=float, default=h.survival,
+                                    help="share of episodes living to the horizon that "
+                                         "lengthens it")),
+        ("--horizon-growth", dict(type=float, default=h.growth,
+                                  help="factor by which the horizon lengthens")),
+        ("--unroll", dict(type=int, default=d.schedule.unroll,
+                          help="LL steps per turn of the rollout's scan (speed only)")),
         ("--directions", dict(type=int, default=a.directions, help="ARS N")),
         ("--top", dict(type=int, default=a.top, help="ARS b, directions kept")),
         ("--step-size", dict(type=float, default=a.step_size, help="ARS alpha")),
         ("--noise", dict(type=float, default=a.noise, help="ARS nu")),
         ("--episodes", dict(type=int, default=a.episodes, help="per perturbation")),
+        ("--optimizer", dict(default=a.optimizer, choices=ars.OPTIMIZERS,
+                             help="ars: the V2-t step (the paper's); adam: Adam on its gradient "
+                                  "estimate, --step-size being Adam's (try 0.002)")),
         ("--checkpoint-every", dict(type=int, default=d.checkpoint_every)),
         ("--ll-from", dict(default=None, metavar="CHECKPOINT",
                            help="load this run's (or checkpoint's) LL and freeze it")),
         ("--finetune-ll", dict(action="store_true", help="train the loaded LL too")),
-        ("--config", dict(type=Path, default=None, metavar="FILE",
-                          help="a config.json (a run's, or a sweep's best.json) giving the "
-                               "defaults; the flags given override it"))]
+        ("--config", dict(default=None, metavar="FILE_OR_PRESET",
+                          help="a config.json (a run's, or a sweep's best.json) or a preset "
+                               f"({', '.join(presets.names())}) giving the defaults; the "
+                               "flags given override it"))]
     for flag, kwargs in options:
         if flag[2:].replace("-", "_") not in leave_out:
             parser.add_argument(flag, **kwargs)
@@ -90,7 +109,11 @@ def parse_with_config(parser: argparse.ArgumentParser, argv=None) -> argparse.Na
     args = parser.parse_args(argv)
     if args.config is not None:
         try:
-            config = TrainConfig.from_dict(json.loads(args.config.read_text()))
+            path = presets.config_path(args.config)
+        except ValueError as error:
+            parser.error(str(error))
+        try:
+            config = TrainConfig.from_dict(json.loads(path.read_text()))
         except (OSError, ValueError, TypeError, KeyError) as error:
             sys.exit(f"{parser.prog.split()[-1]}: error: --config {args.config} is not a "
                      f"pixels2legs train config ({type(error).__name__}: {error})")
@@ -104,10 +127,14 @@ def flags_of(config: TrainConfig) -> dict:
     a = config.ars
     return {"task": config.task, "policy": config.policy.kind,
             "hl_period": str(config.schedule.hl_period), "hl_grid": config.schedule.grid,
-            "latent_dim": config.policy.latent_dim, "seed": config.seed,
+            "unroll": config.schedule.unroll, "horizon_start": config.curriculum.start,
+            "horizon_survival": config.curriculum.survival,
+            "horizon_growth": config.curriculum.growth,
+            "latent_dim": config.policy.latent_dim,
+            "ll_command_init": config.policy.ll_command_init, "seed": config.seed,
             "iterations": config.iterations, "max_steps": config.max_steps,
             "directions": a.directions, "top": a.top, "step_size": a.step_size,
-            "noise": a.noise, "episodes": a.episodes,
+            "noise": a.noise, "episodes": a.episodes, "optimizer": a.optimizer,
             "checkpoint_every": config.checkpoint_every, "ll_from": config.ll_from,
             "finetune_ll": config.finetune_ll}
 
@@ -149,11 +176,15 @@ def check_config_args(args: argparse.Namespace) -> None:
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
     period = rollout.parse_period(args.hl_period)
     return TrainConfig(
-        task=args.task, policy=policy.PolicyConfig(kind=args.policy, latent_dim=args.latent_dim),
-        schedule=rollout.Schedule(hl_period=period, grid=args.hl_grid),
+        task=args.task, policy=policy.PolicyConfig(kind=args.policy, latent_dim=args.latent_dim,
+                                                   ll_command_init=args.ll_command_init),
+        schedule=rollout.Schedule(hl_period=period, grid=args.hl_grid, unroll=args.unroll),
         ars=ars.ARSConfig(directions=args.directions, top=args.top, step_size=args.step_size,
-                          noise=args.noise, episodes=args.episodes),
+                          noise=args.noise, episodes=args.episodes, optimizer=args.optimizer),
         max_steps=args.max_steps, seed=args.seed,
+        curriculum=curriculum.Curriculum(start=args.horizon_start,
+                                         survival=args.horizon_survival,
+                                         growth=args.horizon_growth),
         iterations=TrainConfig.iterations if args.iterations is None else args.iterations,
         checkpoint_every=args.checkpoint_every,
         ll_from=None if args.ll_from is None else str(args.ll_from),
@@ -197,7 +228,8 @@ def prepare_resume(run_dir: Path, iterations: int | None) -> Run:
     tree = checkpoints.restore(run_dir)
     checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
     checkpoints.discard_after(run_dir, int(tree["iteration"]))
-    return Run(config, trainer, checkpoints.state_from_tree(tree, trainer.ravel), run_dir)
+    state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps)
+    return Run(config, trainer, state, run_dir)
 
 
 def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
@@ -235,7 +267,8 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
         checkpoints.save(mgr, state, trainer.unravel)
     compiled = trainer.compiled(state)
     compile_s = trainer.compile_seconds
-    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet)
+    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet,
+                               minutes)
     log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
                 f"{trainer.envs} envs per iteration on {jax.device_count()} "
                 f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
@@ -253,6 +286,20 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
     return state
 
 
+CPU_STEPS_PER_S = 7e3  # LL steps per second of training on a 2-core CPU (32 envs, measured)
+CPU_QUICK_LOOK = "--directions 16 --top 8 --episodes 1 --max-steps 1000 --minutes 5"
+
+
+def cpu_notice(config: TrainConfig, envs: int) -> str:
+    """One line for a run on a machine without an accelerator: the cost, and a config that
+    learns visibly within minutes there."""
+    seconds = envs * config.max_steps / CPU_STEPS_PER_S
+    cost = f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
+    return (f"pixels2legs.train: no GPU found; this config runs {envs} episodes of up to "
+            f"{config.max_steps} steps per iteration, up to {cost} an iteration on a 2-core "
+            f"CPU. To watch it learn within minutes, try: {CPU_QUICK_LOOK}")
+
+
 def main(argv=None) -> None:
     args = parse_args(argv)
     try:
@@ -262,6 +309,8 @@ def main(argv=None) -> None:
         run = prepare(args)
     except ValueError as error:
         sys.exit(f"pixels2legs.train: error: {error}")
+    if jax.default_backend() == "cpu":
+        print(cpu_notice(run.config, run.trainer.envs), file=sys.stderr, flush=True)
     state = train(run, minutes=args.minutes)
     print(json.dumps({"run_dir": str(run.run_dir), "iteration": int(state.iteration)}))
 

@@ -23,7 +23,7 @@ from flax import struct
 from jax.flatten_util import ravel_pytree
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from pixels2legs import ars, policy, rollout, tasks, world
+from pixels2legs import ars, curriculum, policy, rollout, tasks, world, xla_options
 from pixels2legs.world import Reason
 
 
@@ -34,6 +34,7 @@ class TrainConfig:
     schedule: rollout.Schedule = rollout.Schedule()
     ars: ars.ARSConfig = ars.ARSConfig()
     max_steps: int = world.MAX_STEPS
+    curriculum: curriculum.Curriculum = curriculum.Curriculum()
     seed: int = 0
     iterations: int = 200
     checkpoint_every: int = 10
@@ -57,17 +58,20 @@ class TrainConfig:
     @property
     def program(self) -> tuple:
         """The parts of the config that shape the compiled program."""
-        return (self.task, self.policy, self.schedule, self.ars, self.max_steps)
+        return (self.task, self.policy, self.schedule, self.ars, self.max_steps, self.curriculum)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> TrainConfig:
+        """A config from ``to_dict``'s form; fields left out (also inside the parts) keep
+        their defaults, so a preset names only what it changes."""
         data = dict(data)
-        data["policy"] = policy.PolicyConfig(**data["policy"])
-        data["schedule"] = rollout.Schedule(**data["schedule"])
-        data["ars"] = ars.ARSConfig(**data["ars"])
+        data["policy"] = policy.PolicyConfig(**data.get("policy", {}))
+        data["schedule"] = rollout.Schedule(**data.get("schedule", {}))
+        data["ars"] = ars.ARSConfig(**data.get("ars", {}))
+        data["curriculum"] = curriculum.Curriculum(**data.get("curriculum", {}))
         return cls(**data)
 
 
@@ -80,6 +84,7 @@ class IterationLog:
     computed_steps: jax.Array  # LL steps the program ran (finished envs wait for the last one)
     mean_decisions: jax.Array  # HL decisions per episode
     reasons: jax.Array  # (len(Reason),) share of episodes ending for each reason
+    horizon: jax.Array  # LL steps at which the episodes were cut (the curriculum's)
 
 
 def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> tasks.Task:
@@ -93,12 +98,14 @@ class Trainer:
     """Everything compiled for one ``TrainConfig.program``; use ``trainer_for(config)``.
 
     ``hierarchy_type`` swaps in another rollout (the profile's variants that leave a stage out);
-    ``devices`` shards the population over the first that many devices (default: all).
+    ``devices`` shards the population over the first that many devices (default: all);
+    ``xla`` names the set of XLA options its programs compile with (``xla_options.SETS``).
     """
 
     def __init__(self, config: TrainConfig, hierarchy_type: type = rollout.Hierarchy,
-                 devices: int | None = None):
+                 devices: int | None = None, xla: str = xla_options.DEFAULT):
         self.config = config
+        self.compiler_options = xla_options.compiler_options(xla)
         self.task = make_task(config.task, config.policy, config.max_steps)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
@@ -111,9 +118,9 @@ class Trainer:
         if config.ars.population % devices:
             raise ValueError(f"population 2 x {config.ars.directions} directions does not split "
                              f"over {devices} devices; use a multiple of {devices} directions")
-        self.iteration = jax.jit(self._iteration, donate_argnums=0)
+        self.iteration = self.jit(self._iteration, donate_argnums=0)
         # (params, normalizer, keys, trace) -> Episodes, traced once per trainer
-        self.episodes = jax.jit(self.hierarchy.run, static_argnums=3)
+        self.episodes = self.jit(self.hierarchy.run, static_argnums=3)
         self._compiled = None
         self.compile_seconds = 0.0
 
@@ -124,6 +131,10 @@ class Trainer:
             self._compiled = self.iteration.lower(state).compile()
             self.compile_seconds = time.perf_counter() - began
         return self._compiled
+
+    def jit(self, function, **kwargs):
+        """``jax.jit`` with this trainer's XLA options."""
+        return jax.jit(function, compiler_options=self.compiler_options or None, **kwargs)
 
     @property
     def envs(self) -> int:
@@ -141,8 +152,9 @@ class Trainer:
         trainable = self.ravel({"high": jax.tree.map(jnp.ones_like, params["high"]),
                                 "low": jax.tree.map(lambda x: jnp.full_like(x, not freeze_ll),
                                                     params["low"])}) > 0
+        horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
         state = ars.init(self.ravel(params), jax.random.key_data(jax.random.key(seed + 1)),
-                         self.hierarchy.obs_dim, trainable)
+                         self.hierarchy.obs_dim, trainable, horizon)
         if ll_stats is not None:
             state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim, freeze_ll)
         return state
@@ -167,20 +179,25 @@ class Trainer:
         worlds = jax.random.split(k_worlds, (cfg.directions, cfg.episodes))
         keys = self.shard(jnp.concatenate([worlds, worlds]))  # + and - twins share worlds
         params = jax.vmap(self.unravel)(self.shard(population))
-        episodes = self.hierarchy.run(params, ars.normalizer(state.obs), keys)
+        horizon = state.horizon
+        episodes = self.hierarchy.run(params, ars.normalizer(state.obs), keys, horizon=horizon)
         state = ars.tell(cfg, state, deltas, jnp.mean(episodes.returns, axis=1), rates)
         state = ars.observe(state, episodes.sums)
-        return state, iteration_log(episodes, self.config.schedule.block)
+        state = state.replace(horizon=self.config.curriculum.next(
+            horizon, curriculum.survived_share(episodes.reason), self.config.max_steps,
+            self.config.schedule.block))
+        return state, iteration_log(episodes, self.config.schedule.block, horizon)
 
 
-def iteration_log(episodes: rollout.Episodes, block: int) -> IterationLog:
+def iteration_log(episodes: rollout.Episodes, block: int, horizon) -> IterationLog:
     reasons = jax.nn.one_hot(episodes.reason.reshape(-1), len(Reason)).mean(axis=0)
     return IterationLog(mean_return=jnp.mean(episodes.returns),
                         max_return=jnp.max(jnp.mean(episodes.returns, axis=1)),
                         mean_length=jnp.mean(episodes.length),
                         env_steps=jnp.sum(episodes.length),
                         computed_steps=episodes.blocks * block * episodes.length.size,
-                        mean_decisions=jnp.mean(episodes.decisions), reasons=reasons)
+                        mean_decisions=jnp.mean(episodes.decisions), reasons=reasons,
+                        horizon=jnp.asarray(horizon, jnp.int32))
 
 
 def transplant_ll_stats(state: ars.ARSState, source: ars.RunningStats, task_obs_dim: int,
@@ -194,16 +211,18 @@ def transplant_ll_stats(state: ars.ARSState, source: ars.RunningStats, task_obs_
 
 
 @functools.lru_cache(maxsize=8)
-def _trainer(program: tuple, devices: int | None) -> Trainer:
-    task, policy_config, schedule, ars_config, max_steps = program
+def _trainer(program: tuple, devices: int | None, xla: str) -> Trainer:
+    task, policy_config, schedule, ars_config, max_steps, horizons = program
     return Trainer(TrainConfig(task=task, policy=policy_config, schedule=schedule,
-                               ars=ars_config, max_steps=max_steps), devices=devices)
+                               ars=ars_config, max_steps=max_steps, curriculum=horizons),
+                   devices=devices, xla=xla)
 
 
-def trainer_for(config: TrainConfig, devices: int | None = None) -> Trainer:
+def trainer_for(config: TrainConfig, devices: int | None = None,
+                xla: str = xla_options.DEFAULT) -> Trainer:
     """The (cached) trainer of ``config``'s program on the first ``devices`` devices (all by
-    default): runs of one shape share one compilation."""
-    return _trainer(config.program, devices)
+    default) with XLA option set ``xla``: runs of one shape share one compilation."""
+    return _trainer(config.program, devices, xla)
 
 
 def iterate(program, state, last: int, minutes: float | None = None):

@@ -17,9 +17,9 @@ import jax
 import jax.numpy as jnp
 import mujoco
 from flax import struct
-from mujoco import mjx
 
 from pixels2legs import camera, robot
+from pixels2legs._quiet_mjx import mjx
 
 V_CAP = 0.002  # m per step: 1 m/s at 500 Hz
 MAX_STEPS = 6000
