@@ -37,6 +37,15 @@ def test_the_wheel_carries_the_mjcf_files_and_the_presets(wheel):
     assert {f"pixels2legs/configs/{name}.json" for name in presets.names()} <= set(names)
 
 
+def test_the_wheel_installs_a_console_script_per_command_line_tool(wheel):
+    archive = zipfile.ZipFile(wheel)
+    (entry_points,) = [n for n in archive.namelist() if n.endswith("entry_points.txt")]
+    text = archive.read(entry_points).decode()
+    for tool in ("train", "evaluate", "render", "sweep", "latent", "probe_hl", "show", "demo",
+                 "bench"):
+        assert f"pixels2legs-{tool.replace('_', '-')} = pixels2legs.{tool}:main" in text
+
+
 def test_an_installed_wheel_loads_the_model_outside_the_checkout(wheel, tmp_path):
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",

@@ -1,6 +1,7 @@
 """``python -m pixels2legs.evaluate CHECKPOINT --episodes 256``: a trained policy on fresh worlds.
 
-CHECKPOINT is a run directory (its latest checkpoint) or ``RUN_DIR/checkpoints/<iteration>``.
+CHECKPOINT is a run directory (its latest checkpoint), ``RUN_DIR/checkpoints/<iteration>``, or
+the name of a policy shipped with the package (``python -m pixels2legs.evaluate cliff``).
 Runs the unperturbed policy for ``--episodes`` episodes (of the run's length, or ``--max-steps``)
 on worlds drawn from ``--seed`` (not the training worlds), prints mean and std return, success
 rate (the goal reached, or for cliff and maze the whole episode survived), fall, off-cliff and
@@ -22,7 +23,7 @@ import jax
 import matplotlib
 import numpy as np
 
-from pixels2legs import ars, checkpoints, compile_cache, show
+from pixels2legs import ars, checkpoints, compile_cache, pretrained, show
 from pixels2legs.trainer import TrainConfig, Trainer, trainer_for
 from pixels2legs.world import Reason
 
@@ -34,18 +35,28 @@ DRAWN_EPISODES = 4
 
 
 class Evaluation:
-    """A loaded checkpoint: its config, trainer (program builder), parameters and normalizer."""
+    """A loaded checkpoint or shipped policy (``pixels2legs.pretrained``, by its name): its
+    config, trainer (program builder), parameters and normalizer. ``run_dir`` is where the
+    tools write their pictures: the run's directory, or ``pretrained/<name>`` for a shipped
+    policy."""
 
     def __init__(self, checkpoint: str | Path):
-        run_dir, iteration = checkpoints.run_dir_of(checkpoint)
-        self.run_dir = run_dir
-        self.config = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
+        if pretrained.is_shipped(checkpoint):
+            shipped = pretrained.load(str(checkpoint))
+            self.run_dir = Path("pretrained") / shipped.name
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            self.config, params, obs = shipped.config, shipped.params, shipped.obs
+            self.iteration = shipped.iteration
+        else:
+            self.run_dir, iteration = checkpoints.run_dir_of(checkpoint)
+            self.config = TrainConfig.from_dict(checkpoints.load_config_dict(self.run_dir))
+            tree = checkpoints.restore(self.run_dir, iteration)
+            params, obs = tree["params"], ars.RunningStats(**tree["obs"])
+            self.iteration = int(tree["iteration"])
         self.trainer: Trainer = trainer_for(self.config)
-        tree = checkpoints.restore(run_dir, iteration)
-        checkpoints.check_params(tree["params"], self.trainer.template, str(checkpoint))
-        self.params = tree["params"]
-        self.iteration = int(tree["iteration"])
-        self.normalizer = ars.normalizer(ars.RunningStats(**tree["obs"]))
+        checkpoints.check_params(params, self.trainer.template, str(checkpoint))
+        self.params = params
+        self.normalizer = ars.normalizer(obs)
 
     def on(self, task: str | None = None, max_steps: int | None = None) -> Evaluation:
         """This policy on ``task`` with episodes of ``max_steps`` LL steps (each defaulting to
@@ -116,7 +127,8 @@ def draw_paths(evaluation: Evaluation, episodes, path: Path) -> None:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.evaluate", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
+    parser.add_argument("checkpoint", help="run directory, RUN_DIR/checkpoints/<iteration>, or "
+                                           "a shipped policy's name")
     parser.add_argument("--episodes", type=int, default=256)
     parser.add_argument("--seed", type=int, default=EVALUATION_SEED)
     parser.add_argument("--max-steps", type=int, default=None,
@@ -141,8 +153,7 @@ def main(argv=None) -> None:
     episodes = evaluation.run(args.episodes, args.seed)
     result = {"checkpoint": str(args.checkpoint), "iteration": evaluation.iteration,
               **summarize(evaluation.config.task, episodes)}
-    run_dir, _ = checkpoints.run_dir_of(args.checkpoint)
-    out = args.out or run_dir / f"evaluation-{evaluation.iteration}.png"
+    out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}.png"
     draw_paths(evaluation, episodes, out)
     out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")
     width = max(map(len, result))

@@ -140,7 +140,8 @@ def summary(walks: LatentWalks) -> list[dict]:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.latent", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
+    parser.add_argument("checkpoint", help="run directory, RUN_DIR/checkpoints/<iteration>, or "
+                                           "a shipped policy's name (pixels2legs.pretrained)")
     parser.add_argument("--grid", type=int, default=7, help="commands per latent axis")
     parser.add_argument("--seconds", type=float, default=1.0, help="how long each is held")
     parser.add_argument("--out", type=Path, default=None,

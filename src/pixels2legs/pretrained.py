@@ -36,17 +36,18 @@ class Pretrained:
         return ars.normalizer(self.obs)
 
 
-def names(folder: Path = POLICIES_DIR) -> list[str]:
-    return sorted(p.stem for p in folder.glob("*.json"))
+def names(folder: Path | None = None) -> list[str]:
+    return sorted(p.stem for p in (folder or POLICIES_DIR).glob("*.json"))
 
 
-def is_shipped(text: str | Path, folder: Path = POLICIES_DIR) -> bool:
+def is_shipped(text: str | Path, folder: Path | None = None) -> bool:
     """Whether ``text`` names a shipped policy (and no file or folder of that name exists)."""
     return not Path(text).exists() and str(text) in names(folder)
 
 
-def load(name: str, folder: Path = POLICIES_DIR) -> Pretrained:
+def load(name: str, folder: Path | None = None) -> Pretrained:
     """The shipped policy ``name``; ValueError naming the shipped ones if there is none."""
+    folder = folder or POLICIES_DIR
     if name not in names(folder):
         raise ValueError(f"no shipped policy {name!r}; the package has "
                          f"{', '.join(names(folder)) or 'none'}")
@@ -60,7 +61,7 @@ def load(name: str, folder: Path = POLICIES_DIR) -> Pretrained:
 
 
 def export(checkpoint: str | Path, name: str, record: dict,
-           folder: Path = POLICIES_DIR) -> Path:
+           folder: Path | None = None) -> Path:
     """Write the policy of ``checkpoint`` (a run directory or one of its checkpoints) as the
     shipped policy ``name`` with its ``record``; returns the .json path."""
     run_dir, iteration = checkpoints.run_dir_of(checkpoint)
@@ -69,6 +70,7 @@ def export(checkpoint: str | Path, name: str, record: dict,
     flat = {SEPARATOR.join(path): np.asarray(leaf) for path, leaf in _flatten(tree["params"])}
     flat.update({f"obs{SEPARATOR}{k}": np.asarray(tree["obs"][k])
                  for k in ("count", "mean", "m2")})
+    folder = folder or POLICIES_DIR
     folder.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(folder / f"{name}.npz", **flat)
     meta = {"config": config, "iteration": int(tree["iteration"]), "record": record}

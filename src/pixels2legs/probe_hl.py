@@ -158,7 +158,8 @@ def draw(paths: list[Path], originals: list[np.ndarray], images: np.ndarray, res
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.probe_hl", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
+    parser.add_argument("checkpoint", help="run directory, RUN_DIR/checkpoints/<iteration>, or "
+                                           "a shipped policy's name (pixels2legs.pretrained)")
     parser.add_argument("images", nargs="+", type=Path, metavar="IMAGE",
                         help="16-bit PNG (mm) or .npy (m) depth images")
     parser.add_argument("--image-fov-deg", type=float, default=None,

@@ -77,7 +77,7 @@ GL_BACKEND = os.environ.get("MUJOCO_GL") if MUJOCO_FIRST else choose_gl_backend(
 
 import mujoco  # noqa: E402 (after the backend is chosen)
 
-from pixels2legs import checkpoints, compile_cache, evaluate, robot, rollout, tasks  # noqa: E402
+from pixels2legs import compile_cache, evaluate, robot, rollout, tasks  # noqa: E402
 from pixels2legs.trainer import Trainer  # noqa: E402
 from pixels2legs.world import Reason, World  # noqa: E402
 
@@ -341,9 +341,8 @@ def write_video(path: Path, task: tasks.Task, trajectory: Trajectory, board: Sto
 def output_path(args: argparse.Namespace, evaluation: evaluate.Evaluation, task: str) -> Path:
     if args.out is not None:
         return args.out
-    run_dir, _ = checkpoints.run_dir_of(args.checkpoint)
     suffix = ".gif" if args.gif else ".mp4"
-    return run_dir / f"episode-{evaluation.iteration}-{task}-seed{args.seed}{suffix}"
+    return evaluation.run_dir / f"episode-{evaluation.iteration}-{task}-seed{args.seed}{suffix}"
 
 
 def argument_problem(args: argparse.Namespace) -> str | None:
@@ -362,7 +361,8 @@ def argument_problem(args: argparse.Namespace) -> str | None:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.render", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
+    parser.add_argument("checkpoint", help="run directory, RUN_DIR/checkpoints/<iteration>, or "
+                                           "a shipped policy's name (pixels2legs.pretrained)")
     parser.add_argument("--task", choices=tasks.names(), default=None,
                         help="the world to run in (default: the checkpoint's task)")
     parser.add_argument("-o", "--out", type=Path, default=None,

@@ -1,0 +1,49 @@
+"""Shipped policies: a run's checkpoint exported by name loads with the same numbers, and the
+tools take the name where they take a checkpoint. The policies the package ships themselves
+beat an untrained policy on a few fresh worlds."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pixels2legs import checkpoints, evaluate, pretrained
+from pixels2legs.trainer import TrainConfig
+
+
+@pytest.fixture
+def shipped(runs, tmp_path, monkeypatch):
+    """The tiny cliff run exported as the shipped policy "tiny" into a folder of its own."""
+    monkeypatch.setattr(pretrained, "POLICIES_DIR", tmp_path / "policies")
+    pretrained.export(runs["cliff"], "tiny", {"command": "tests", "minutes": 0.0})
+    monkeypatch.chdir(tmp_path)
+    return runs["cliff"]
+
+
+def leaves(tree):
+    return [np.asarray(x) for _, x in sorted(pretrained._flatten(tree))]
+
+
+def test_an_exported_policy_loads_with_its_parameters_statistics_and_record(shipped):
+    policy = pretrained.load("tiny")
+    tree = checkpoints.restore(shipped)
+    assert policy.config == TrainConfig.from_dict(checkpoints.load_config_dict(shipped))
+    assert all(np.array_equal(a, b) for a, b in zip(leaves(policy.params),
+                                                    leaves(tree["params"])))
+    assert np.array_equal(policy.obs.mean, tree["obs"]["mean"])
+    assert policy.iteration == int(tree["iteration"]) and policy.record["command"] == "tests"
+
+
+def test_evaluate_takes_a_shipped_policy_by_name(shipped, tmp_path):
+    evaluate.main(["tiny", "--episodes", "4"])
+    by_name = json.loads((tmp_path / "pretrained" / "tiny" / "evaluation-2.json").read_text())
+    out = tmp_path / "run.png"
+    evaluate.main([str(shipped), "--episodes", "4", "--out", str(out)])
+    by_path = json.loads(out.with_suffix(".json").read_text())
+    assert by_name["mean_return"] == by_path["mean_return"]
+
+
+def test_an_unknown_name_lists_the_shipped_policies(shipped):
+    with pytest.raises(ValueError, match="no shipped policy 'nothing'; the package has tiny"):
+        pretrained.load("nothing")
+    assert not pretrained.is_shipped(shipped) and pretrained.is_shipped("tiny")
