@@ -192,3 +192,11 @@ def test_bad_curriculum_flags_give_one_line_errors(tmp_path):
     assert "drop --horizon-start" in one_line_error(
         ["--resume", str(tmp_path), "--horizon-start", "100"])
     assert not (tmp_path / "x").exists()
+
+
+def test_the_cpu_notice_costs_the_default_config_and_names_a_quick_config():
+    notice = train.cpu_notice(trainer.TrainConfig(), trainer.TrainConfig().ars.population * 3)
+    assert notice.startswith("pixels2legs.train: no GPU found") and "\n" not in notice
+    assert f"up to {6144 * 6000 / train.CPU_STEPS_PER_S / 60:.0f} min an iteration" in notice
+    quick = train.config_from_args(train.parse_args(train.CPU_QUICK_LOOK.split()))
+    assert quick.ars.directions * 2 * quick.ars.episodes * quick.max_steps < 1e5

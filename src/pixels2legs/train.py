@@ -294,7 +294,8 @@ def cpu_notice(config: TrainConfig, envs: int) -> str:
     """One line for a run on a machine without an accelerator: the cost, and a config that
     learns visibly within minutes there."""
     seconds = envs * config.max_steps / CPU_STEPS_PER_S
-    cost = f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
+    cost = (f"{seconds / 60:.0f} min" if seconds >= 90 else f"{seconds:.0f} s" if seconds >= 1
+            else "under a second")
     return (f"pixels2legs.train: no GPU found; this config runs {envs} episodes of up to "
             f"{config.max_steps} steps per iteration, up to {cost} an iteration on a 2-core "
             f"CPU. To watch it learn within minutes, try: {CPU_QUICK_LOOK}")
