@@ -17,7 +17,8 @@ This module owns the adapter only: the world, the reward and the terminations st
   finished episode stays frozen and earns 0, as in our own rollouts.
 - metrics (summed per episode by brax's wrappers): ``progress``, the step's change of the task's
   progress (so its episode sum is the distance made), and ``ended_<reason>``, 1 at the step an
-  episode ends for that ``world.Reason``.
+  episode ends for that ``world.Reason``. ``step`` keeps the metrics it did not write (brax's
+  ``EvalWrapper`` adds ``reward`` to them and its scan needs the same keys back).
 
 Keys: brax passes raw ``jax.random.PRNGKey`` keys (its wrappers read ``rng.shape[:-1]``); ``reset``
 takes those or typed keys, and both draw the same world from the same bits.
@@ -27,11 +28,11 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
-from brax.envs import base
 from flax import struct
 
-from pixels2legs import pmtg, policy, robot, rollout, tasks
+from pixels2legs import pmtg, policy, robot, rollout, tasks  # first: they import MJX quietly
 from pixels2legs.world import EnvState, Reason
+from brax.envs import base  # noqa: I001
 
 ENDINGS = tuple(reason for reason in Reason if reason != Reason.RUNNING)
 
@@ -79,7 +80,7 @@ class BraxTask(base.Env):
         return state.replace(pipeline_state=walking, obs=self.observe(walking),
                              reward=env.reward.astype(jnp.float32),
                              done=env.done.astype(jnp.float32),
-                             metrics=metrics(before.env, env))
+                             metrics={**state.metrics, **metrics(before.env, env)})
 
     def observe(self, walking: Walking) -> jax.Array:
         """Robot inputs, TG inputs, task input and (with ``depth``) the flat depth image."""
