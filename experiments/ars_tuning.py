@@ -15,7 +15,7 @@ import shutil
 
 from common import Experiment, parser
 
-from pixels2legs import members, progress
+from pixels2legs.learn import members, progress
 
 
 def main() -> None:

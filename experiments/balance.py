@@ -30,7 +30,8 @@ import jax.numpy as jnp
 from common import Experiment, parser, plt
 from gaits import episodes_in_worlds, summary
 
-from pixels2legs import pmtg, policy, robot, sim, tasks
+from pixels2legs.envs import pmtg, robot, sim, tasks
+from pixels2legs.learn import policy
 
 RIGHT_SIDE = jnp.array([1.0, -1.0, 1.0, -1.0])  # legs FR, FL, RR, RL
 FRONT = jnp.array([1.0, 1.0, -1.0, -1.0])

@@ -6,7 +6,8 @@ traversal and goal finding, three seeds each.
 
 from common import Experiment, parser
 
-from pixels2legs import policy, tasks
+from pixels2legs.envs import tasks
+from pixels2legs.learn import policy
 
 KINDS = ("hrl", "hrl-big")
 

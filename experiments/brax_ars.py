@@ -1,5 +1,5 @@
 """A peer baseline: brax's own ARS (``brax.training.agents.ars``, a linear policy by design) on
-our cliff through ``pixels2legs.brax_env``, against our trainer's default hierarchical policy,
+our cliff through ``pixels2legs.learn.brax_env``, against our trainer's default hierarchical policy,
 each for the same minutes of training, both scored on the same fresh worlds.
 
     python experiments/brax_ars.py [--minutes 10] [--brax-timesteps N] [--directions 1024]
@@ -15,7 +15,7 @@ planned (the table gives what it ran). Our trainer: ``python -m pixels2legs.trai
 cliff`` (the hrl policy, default config) with ``--minutes``. Training seconds are the
 iterations' own for both (ours as ``train`` logs them; brax's as its epochs times its last
 epoch's time, brax's own walltime counting two compiles of its epoch); ``compile_s`` is the
-rest. Both are then scored on ``--eval-episodes`` fresh worlds (``evaluate.EVALUATION_SEED``)
+rest. Both are then scored on ``--eval-episodes`` fresh worlds (``EVALUATION_SEED``)
 of 12 s episodes, and the script checks that the two drew the same worlds. The two trainings
 run one after the other: a call takes twice ``--minutes`` plus the compiles (brax compiles its
 epoch twice, out of the persistent cache) and the evaluations.
@@ -35,7 +35,10 @@ import jax.numpy as jnp
 import numpy as np
 from common import SMALL, Experiment, machine, parser
 
-from pixels2legs import ars, brax_env, evaluate, policy, progress, tasks, train, world
+from pixels2legs.apps import train
+from pixels2legs.envs import tasks, world
+from pixels2legs.learn import ars, brax_env, policy, progress, runs
+from pixels2legs.learn.evaluation import Evaluation, EVALUATION_SEED, summarize
 from brax import envs  # noqa: I001  (after pixels2legs, which imports MJX quietly)
 from brax.training.agents.ars import train as brax_ars
 
@@ -150,7 +153,7 @@ def brax_timesteps(exp: Experiment, options: dict) -> tuple[int, dict | None]:
                                            "epochs_planned": epochs}
 
 
-def train_ours(exp: Experiment) -> tuple[train.Run, dict]:
+def train_ours(exp: Experiment) -> tuple[runs.Run, dict]:
     """Our trainer's default hierarchical policy on the cliff for ``--minutes``."""
     run_dir = exp.work / "pixels2legs"
     shutil.rmtree(run_dir, ignore_errors=True)
@@ -160,7 +163,7 @@ def train_ours(exp: Experiment) -> tuple[train.Run, dict]:
     exp.record("train", argv + ([] if minutes is None else ["--minutes", f"{minutes:g}"]))
     run = train.prepare(train.parse_args(argv))
     began = time.perf_counter()
-    run.state = train.train(run, quiet=True, minutes=minutes)
+    run.state = runs.train(run, quiet=True, minutes=minutes)
     rows = progress.read_rows(run_dir / progress.CSV_FILE)
     seconds = sum(float(r["seconds"]) for r in rows)
     return run, {"iterations": len(rows), "env_steps": int(rows[-1]["env_steps"]),
@@ -170,14 +173,14 @@ def train_ours(exp: Experiment) -> tuple[train.Run, dict]:
 
 
 def eval_keys(episodes: int):
-    """The fresh worlds both are scored on: those ``pixels2legs.evaluate`` draws."""
-    return jax.random.split(jax.random.key(evaluate.EVALUATION_SEED), (1, episodes))
+    """The fresh worlds both are scored on: those ``pixels2legs.apps.evaluate`` draws."""
+    return jax.random.split(jax.random.key(EVALUATION_SEED), (1, episodes))
 
 
-def score_ours(run: train.Run, size: dict):
+def score_ours(run: runs.Run, size: dict):
     """Our trained policy on the evaluation worlds (``eval_keys``), as ``evaluate`` runs it."""
-    evaluation = evaluate.Evaluation(run.run_dir).on(max_steps=size["eval_steps"])
-    return evaluation.run(size["eval_episodes"], evaluate.EVALUATION_SEED)
+    evaluation = Evaluation(run.run_dir).on(max_steps=size["eval_steps"])
+    return evaluation.run(size["eval_episodes"], EVALUATION_SEED)
 
 
 def score_brax(make_policy, params, size: dict):
@@ -222,7 +225,7 @@ def brax_summary(scored) -> dict:
     returns, length, reason, _ = scored
     episodes = types.SimpleNamespace(returns=returns, length=length, reason=reason,
                                      decisions=np.zeros_like(length))
-    return evaluate.summarize(TASK, episodes)
+    return summarize(TASK, episodes)
 
 
 def main() -> None:
@@ -247,7 +250,7 @@ def main() -> None:
 def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
     options = brax_options(size, exp.args)
     timesteps, calibration = brax_timesteps(exp, options)
-    exp.commands.append(f"brax.training.agents.ars.train.train(BraxTask({TASK}), "
+    exp.commands.append(f"brax.training.agents.ars.runs.train(BraxTask({TASK}), "
                         f"num_timesteps={timesteps}, "
                         + ", ".join(f"{k}={v}" for k, v in options.items()) + ")")
     brax = brax_run(timesteps, options)
@@ -261,7 +264,7 @@ def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
     hrl = policy.parameter_counts(run.config.policy, run.trainer.task.task_obs_dim)["total"]
     linear = brax_env.BraxTask(tasks.make(TASK)).observation_size * policy.LL_OUTPUTS
     rows = [row("brax ARS (linear, flat obs)", linear, brax, brax_summary(brax_scored), size),
-            row("pixels2legs ARS (hrl)", hrl, ours, evaluate.summarize(TASK, our_episodes),
+            row("pixels2legs ARS (hrl)", hrl, ours, summarize(TASK, our_episodes),
                 size)]
     shared = {"brax_options": options, "brax_timesteps": timesteps,
               "brax_calibration": calibration, "brax_own_eval_return": brax["brax_eval_return"],

@@ -30,7 +30,9 @@ from pathlib import Path
 import jax
 import matplotlib
 
-from pixels2legs import checkpoints, compile_cache, figures, formatting, members, progress, sweep
+from pixels2legs import formatting
+from pixels2legs.apps import sweep
+from pixels2legs.learn import checkpoints, compile_cache, figures, members, progress
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

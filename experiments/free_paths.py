@@ -19,7 +19,8 @@ import jax.numpy as jnp
 import numpy as np
 from common import Experiment, parser
 
-from pixels2legs import evaluate, robot, tasks
+from pixels2legs.apps import evaluate
+from pixels2legs.envs import robot, tasks
 
 STEP = 0.05  # m between the footprint's positions along a line
 HEADINGS = 72  # directions tried from the start, 5 degrees apart

@@ -27,8 +27,8 @@ import numpy as np
 from common import Experiment, parser
 from mujoco import mjx
 
-from pixels2legs import pmtg, robot, sim, tasks, world
-from pixels2legs.world import Reason
+from pixels2legs.envs import pmtg, robot, sim, tasks, world
+from pixels2legs.envs.world import Reason
 
 FAST = 0.5  # the intensity of the fast trot that the flat runs set beside the nominal one
 

@@ -36,7 +36,8 @@ from common import Experiment, parser, plt
 from gaits import summary
 from steering import PATTERNS, offset
 
-from pixels2legs import pmtg, robot, show, sim, tasks
+from pixels2legs.apps import show
+from pixels2legs.envs import pmtg, robot, sim, tasks
 
 PATTERN_NAMES = dict(zip(("lr", "all", "fr"), PATTERNS))
 STRAIGHT = "none/none/none"

@@ -14,7 +14,7 @@ import shutil
 
 from common import Experiment, parser
 
-from pixels2legs import bench
+from pixels2legs.bench import parts as bench
 
 PERIODS = ("1", "50", "150", "300", "variable")
 CPU_PERIODS = PERIODS[1:]  # period 1 costs a CPU what the flat CNN does

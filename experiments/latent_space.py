@@ -11,7 +11,7 @@ import json
 
 from common import Experiment, from_repo, parser
 
-from pixels2legs import latent
+from pixels2legs.apps import latent
 
 
 def main() -> None:

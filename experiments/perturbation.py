@@ -16,8 +16,9 @@ import jax
 import jax.numpy as jnp
 from common import Experiment, parser
 
-from pixels2legs import ars, evaluate
-from pixels2legs.trainer import TrainConfig, trainer_for
+from pixels2legs.apps import evaluate
+from pixels2legs.learn import ars
+from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 PARTS = ("LL", "HL", "all")
 SHOWN = ("mean_return", "fall_rate", "off_cliff_rate", "collision_rate", "success_rate")

@@ -18,7 +18,7 @@ population's training return against training time) into ``experiments/results/p
 
 from common import Experiment, evaluations, mean_of, parser
 
-from pixels2legs import checkpoints, members, progress
+from pixels2legs.learn import checkpoints, members, progress
 
 
 def main() -> None:

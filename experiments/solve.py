@@ -21,7 +21,9 @@ import time
 
 from common import SMALL_POPULATION, Experiment, parser
 
-from pixels2legs import checkpoints, evaluate, progress, train
+from pixels2legs.apps import train
+from pixels2legs.learn import checkpoints, progress, runs
+from pixels2legs.learn.evaluation import Evaluation, EVALUATION_SEED, summarize
 
 THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
               "goal": ("success_rate", 0.6)}
@@ -41,11 +43,11 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
             break
         tick = time.perf_counter()
         run.config = dataclasses.replace(run.config, iterations=int(run.state.iteration) + chunk)
-        run.state = train.train(run, quiet=True)
+        run.state = runs.train(run, quiet=True)
         trained_s += time.perf_counter() - tick
         tock = time.perf_counter()
-        evaluation = evaluate.Evaluation(run.run_dir)
-        result = evaluate.summarize(task, evaluation.run(episodes, evaluate.EVALUATION_SEED))
+        evaluation = Evaluation(run.run_dir)
+        result = summarize(task, evaluation.run(episodes, EVALUATION_SEED))
         rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
                      "wall_s": round(time.perf_counter() - began, 1), **result})
         for path in (exp.results / f"{task}.csv", run.run_dir / TABLE):
@@ -60,7 +62,7 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
     return verdict(rows, key, goal, finished=trained_s >= 60.0 * minutes or exp.args.small)
 
 
-def start(exp: Experiment, task: str) -> tuple[train.Run, list[dict]]:
+def start(exp: Experiment, task: str) -> tuple[runs.Run, list[dict]]:
     """The task's run and its table so far: continued with ``--resume``, else started afresh."""
     run_dir = exp.work / task
     if exp.args.resume and (run_dir / TABLE).exists() and checkpoints.manager(run_dir).all_steps():

@@ -27,7 +27,8 @@ from balance import gait, reflex
 from common import Experiment, parser
 from mujoco import mjx
 
-from pixels2legs import pmtg, policy, robot, sim, world
+from pixels2legs.envs import pmtg, robot, sim, world
+from pixels2legs.learn import policy
 
 PATTERNS = {"left + / right -": (-1, 1, -1, 1),  # legs FR, FL, RR, RL
             "all legs": (1, 1, 1, 1),

@@ -14,7 +14,8 @@ best hierarchical seeds of ``experiments/hrl_vs_flat.py --cpu`` on each task.
 import numpy as np
 from common import Experiment, from_repo, parser
 
-from pixels2legs import evaluate
+from pixels2legs.plots import worlds
+from pixels2legs.learn.evaluation import Evaluation, EVALUATION_SEED, summarize
 
 
 def decision_spans(path: np.ndarray, grid: int):
@@ -53,12 +54,12 @@ def main() -> None:
     results = {}
     for task in args.tasks:
         policy = exp.trained_run(task)
-        evaluation = evaluate.Evaluation(policy).on(max_steps=args.max_steps)
-        run = evaluation.run(episodes, evaluate.EVALUATION_SEED)
-        evaluate.draw_paths(evaluation, run, exp.results / f"{task}.png")
+        evaluation = Evaluation(policy).on(max_steps=args.max_steps)
+        run = evaluation.run(episodes, EVALUATION_SEED)
+        worlds.draw_paths(evaluation, run, exp.results / f"{task}.png")
         results[task] = {"policy": from_repo(policy),
                          "max_steps": evaluation.config.max_steps,
-                         **evaluate.summarize(task, run)}
+                         **summarize(task, run)}
         if task == "cliff" and evaluation.config.schedule.variable:
             results[task]["turns"] = turn_statistics(run, evaluation.config.schedule.grid)
     exp.finish_entries(results)

@@ -19,7 +19,8 @@ import jax  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from pixels2legs import pmtg, robot, sim, train  # noqa: E402  (first: it imports MJX quietly)
+from pixels2legs.apps import train  # noqa: E402
+from pixels2legs.envs import pmtg, robot, sim  # noqa: E402  (before mujoco.mjx: it is quiet)
 from mujoco import mjx  # noqa: E402, I001
 
 ROLLOUT_STEPS = 1500

@@ -1,4 +1,4 @@
-"""Our tasks as brax environments (``pixels2legs.brax_env``): the adapter's shapes and its
+"""Our tasks as brax environments (``pixels2legs.learn.brax_env``): the adapter's shapes and its
 open-loop trot, and one tiny run of brax's own ARS on the cliff, end to end."""
 
 import math
@@ -8,8 +8,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs import brax_env, pmtg, policy, tasks
-from pixels2legs.world import Reason
+from pixels2legs.envs import pmtg, tasks
+from pixels2legs.learn import brax_env, policy
+from pixels2legs.envs.world import Reason
 from brax.training.agents.ars import train as brax_ars  # noqa: I001
 
 TROT_STEPS = 750  # 1.5 s: the nominal trot walks about 0.45 m from the standing start

@@ -4,7 +4,9 @@ import json
 
 import pytest
 
-from pixels2legs import bench, camera, demo, maze, show, tasks
+from pixels2legs.apps import demo, show
+from pixels2legs.bench import parts as bench
+from pixels2legs.envs import camera, maze, tasks
 
 
 def test_demo_prints_the_trot_and_writes_a_png(tmp_path, trot_rollout, capsys):

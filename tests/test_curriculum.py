@@ -1,4 +1,4 @@
-"""The horizon curriculum (pixels2legs.curriculum) and the XLA option sets (xla_options).
+"""The horizon curriculum (pixels2legs.learn.curriculum) and the XLA option sets (xla_options).
 
 Pure tests of ``Curriculum`` and ``survived_share``, then one tiny cliff run of 200-step
 episodes whose horizon starts at 50 and always grows (50, 100, 200), shared by the end-to-end
@@ -15,9 +15,10 @@ import numpy as np
 import orbax.checkpoint as ocp
 import pytest
 
-from pixels2legs import checkpoints, progress, train, trainer, xla_options
-from pixels2legs.curriculum import Curriculum, survived_share
-from pixels2legs.world import Reason
+from pixels2legs.apps import train
+from pixels2legs.learn import checkpoints, progress, runs, trainer, xla_options
+from pixels2legs.envs.world import Reason
+from pixels2legs.learn.curriculum import Curriculum, survived_share
 
 LIVED = [Reason.RUNNING, Reason.TIME_LIMIT, Reason.GOAL]
 DIED = [r for r in Reason if r not in LIVED]
@@ -132,14 +133,14 @@ def test_the_horizon_doubles_each_iteration_up_to_the_episode(grown):
 def test_a_resumed_run_continues_at_the_checkpointed_horizon(grown, tmp_path):
     split = tmp_path / "split"
     train.main(["--run-dir", str(split), *GROWING, "--iterations", "1"])
-    assert int(train.prepare_resume(split, None).state.horizon) == 100
+    assert int(runs.resume(split, None).state.horizon) == 100
     train.main(["--resume", str(split), "--iterations", "3"])
     assert horizons(split) == [50, 100, 200]
     assert params_of(split).tobytes() == params_of(grown).tobytes()
     killed = tmp_path / "killed"  # killed after logging iteration 3, before its checkpoint
     shutil.copytree(grown, killed)
     shutil.rmtree(killed / checkpoints.CHECKPOINT_DIR / "3")
-    assert int(train.prepare_resume(killed, None).state.horizon) == 200
+    assert int(runs.resume(killed, None).state.horizon) == 200
     train.main(["--resume", str(killed)])
     assert horizons(killed) == [50, 100, 200]
     assert params_of(killed).tobytes() == params_of(grown).tobytes()
@@ -154,7 +155,7 @@ def test_a_checkpoint_without_a_horizon_resumes_whole_episodes(grown, tmp_path):
     mgr.wait_until_finished()
     restored = checkpoints.restore(old)
     assert "horizon" not in restored
-    program = train.prepare_resume(grown, None).trainer
+    program = runs.resume(grown, None).trainer
     state = checkpoints.state_from_tree(restored, program.ravel, max_steps=200)
     assert state.horizon.dtype == jnp.int32 and int(state.horizon) == 200
     assert int(state.iteration) == 3

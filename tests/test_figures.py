@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from pixels2legs import ars, checkpoints, figures, progress
-from pixels2legs.trainer import TrainConfig
+from pixels2legs.learn import ars, checkpoints, figures, progress
+from pixels2legs.learn.trainer import TrainConfig
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from pixels2legs import evaluate, latent
+from pixels2legs.apps import evaluate, latent
 
 
 @pytest.fixture(scope="module")

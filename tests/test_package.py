@@ -9,12 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from pixels2legs import assets, presets
+from pixels2legs.envs import assets
+from pixels2legs.learn import presets
 
 ROOT = Path(__file__).resolve().parents[1]
 
 PROBE = """
-import pixels2legs, pixels2legs.assets as a, pixels2legs.robot as r
+import pixels2legs, pixels2legs.envs.assets as a, pixels2legs.envs.robot as r
 m = r.load()
 print(a.mjcf_dir())
 print(m.nu, round(float(m.body_mass.sum()), 3))
@@ -41,9 +42,10 @@ def test_the_wheel_installs_a_console_script_per_command_line_tool(wheel):
     archive = zipfile.ZipFile(wheel)
     (entry_points,) = [n for n in archive.namelist() if n.endswith("entry_points.txt")]
     text = archive.read(entry_points).decode()
-    for tool in ("train", "evaluate", "render", "sweep", "latent", "probe_hl", "show", "demo",
-                 "bench"):
-        assert f"pixels2legs-{tool.replace('_', '-')} = pixels2legs.{tool}:main" in text
+    for tool in ("train", "evaluate", "sweep", "latent", "probe_hl", "show", "demo"):
+        assert f"pixels2legs-{tool.replace('_', '-')} = pixels2legs.apps.{tool}:main" in text
+    assert "pixels2legs-render = pixels2legs.render:main" in text  # it chooses OpenGL first
+    assert "pixels2legs-bench = pixels2legs.bench.parts:main" in text
 
 
 def test_an_installed_wheel_loads_the_model_outside_the_checkout(wheel, tmp_path):
@@ -63,7 +65,7 @@ def test_the_package_in_use_finds_its_mjcf_files():
 
 
 def test_importing_the_package_prints_no_warp_lines():
-    probe = "import pixels2legs.tasks; print('imported')"
+    probe = "import pixels2legs.envs.tasks; print('imported')"
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                             check=True, cwd=ROOT)
     assert result.stdout.strip() == "imported"

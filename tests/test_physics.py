@@ -3,7 +3,7 @@
 import mujoco
 import numpy as np
 
-from pixels2legs import robot
+from pixels2legs.envs import robot
 
 TROT_MIN_FORWARD_M = 0.8  # in 1500 steps (3 s); MJX on a CPU gives about 1.2 m
 

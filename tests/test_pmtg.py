@@ -7,7 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs import pmtg, robot
+from pixels2legs.envs import pmtg, robot
 
 DT = 0.002
 

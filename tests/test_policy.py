@@ -5,7 +5,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs import pmtg, policy, robot, rollout, tasks
+from pixels2legs.envs import pmtg, robot, tasks
+from pixels2legs.learn import policy, rollout
 
 PAPER_HL, PAPER_LL = 2956, 300
 

@@ -7,8 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from pixels2legs import checkpoints, evaluate, pretrained
-from pixels2legs.trainer import TrainConfig
+from pixels2legs.apps import evaluate
+from pixels2legs.learn import checkpoints, pretrained
+from pixels2legs.learn.trainer import TrainConfig
 
 
 @pytest.fixture

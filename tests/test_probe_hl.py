@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from PIL import Image
 
-from pixels2legs import camera, probe_hl
+from pixels2legs.apps import probe_hl
+from pixels2legs.envs import camera
 
 CAMERA = camera.CameraConfig()
 

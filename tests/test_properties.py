@@ -11,7 +11,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from pixels2legs import camera, cliff, maze, pmtg, robot, world
+from pixels2legs.envs import camera, cliff, maze, pmtg, robot, world
 
 FINITE = st.floats(-1e6, 1e6, allow_nan=False, width=32)
 EXAMPLES = settings(max_examples=80, deadline=None)

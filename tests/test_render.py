@@ -17,7 +17,8 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from pixels2legs import evaluate, render
+from pixels2legs.apps import gl, render
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
 
 # The CLI runs in a subprocess; JAX warns of every fork once it has started.
 pytestmark = pytest.mark.filterwarnings("ignore:os.fork:RuntimeWarning")
@@ -29,15 +30,15 @@ SIZE = ["--width", str(WIDTH), "--height", str(HEIGHT), "--max-steps", "100"]
 @pytest.fixture(scope="module")
 def cliff(runs):
     """(evaluation, hierarchy, recorded episode) of the cliff run at the CLI's default seed."""
-    evaluation = evaluate.Evaluation(runs["cliff"])
+    evaluation = Evaluation(runs["cliff"])
     hierarchy = evaluation.trainer.hierarchy
     trajectory = render.record_episode(hierarchy, evaluation.params, evaluation.normalizer,
-                                       evaluate.EVALUATION_SEED)
+                                       EVALUATION_SEED)
     return evaluation, hierarchy, trajectory
 
 
 def render_cli(*args) -> str:
-    paths = [str(Path(render.__file__).resolve().parents[1]), os.environ.get("PYTHONPATH")]
+    paths = [str(Path(render.__file__).resolve().parents[2]), os.environ.get("PYTHONPATH")]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, paths))}
     done = subprocess.run([sys.executable, "-m", "pixels2legs.render", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=600, check=False)
@@ -71,7 +72,7 @@ def border_colour(frame):
 
 def test_the_recorded_episode_is_the_evaluation_episode(cliff):
     evaluation, hierarchy, trajectory = cliff
-    episodes = evaluation.run(4, evaluate.EVALUATION_SEED)  # the first of them is recorded
+    episodes = evaluation.run(4, EVALUATION_SEED)  # the first of them is recorded
     np.testing.assert_allclose(trajectory.episode_return, episodes.returns[0, 0], rtol=1e-5)
     assert trajectory.length == episodes.length[0, 0] and trajectory.reason == episodes.reason[0, 0]
     assert int(np.sum(trajectory.decided)) == episodes.decisions[0, 0] >= 1
@@ -142,6 +143,6 @@ def test_bad_options_are_refused_with_one_line_before_loading(tmp_path, argv, pr
 
 def test_without_a_working_backend_the_error_names_the_fix(monkeypatch):
     monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(render, "gl_works", lambda backend: False)
-    assert render.choose_gl_backend() is None
-    assert "tried egl, osmesa" in render.NO_GL and "apt-get install libosmesa6" in render.NO_GL
+    monkeypatch.setattr(gl, "gl_works", lambda backend: False)
+    assert gl.choose_gl_backend() is None
+    assert "tried egl, osmesa" in gl.NO_GL and "apt-get install libosmesa6" in gl.NO_GL

@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import jax.numpy as jnp
 import pytest
 
-from pixels2legs import cliff, maze, world
+from pixels2legs.envs import cliff, maze, world
 
 
 def at(x, y):

@@ -1,10 +1,10 @@
-"""The Laikago model: mass, actuator order, the XML agrees with pixels2legs.robot, sensors."""
+"""The Laikago model: mass, actuator order, the XML agrees with pixels2legs.envs.robot, sensors."""
 
 import mujoco
 import numpy as np
 import pytest
 
-from pixels2legs import assets, robot
+from pixels2legs.envs import assets, robot
 
 
 def test_total_mass_within_two_percent_of_the_chosen_figure(model):

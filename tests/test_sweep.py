@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from conftest import TINY
 
-from pixels2legs import checkpoints, evaluate, members, progress, search, sweep, train
-from pixels2legs.trainer import TrainConfig, trainer_for
+from pixels2legs.apps import evaluate, sweep, train
+from pixels2legs.learn import checkpoints, members, progress, search
+from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
 

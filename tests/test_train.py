@@ -20,7 +20,9 @@ import numpy as np
 import pytest
 from conftest import TINY, VARIANTS, train_cli
 
-from pixels2legs import bench, checkpoints, evaluate, profiling, progress, train, trainer
+from pixels2legs.apps import evaluate, train
+from pixels2legs.bench import parts as bench, profiling
+from pixels2legs.learn import checkpoints, progress, trainer
 
 
 def params_of(run_dir, iteration=None):

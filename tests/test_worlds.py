@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from pixels2legs import camera, robot, tasks
-from pixels2legs.world import Reason
+from pixels2legs.envs import camera, robot, tasks
+from pixels2legs.envs.world import Reason
 
 BATCH = 8
 STEPS = 200

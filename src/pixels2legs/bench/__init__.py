@@ -1,0 +1,1 @@
+"""The benchmarks: ``python -m pixels2legs.bench PART...`` (``pixels2legs.bench.parts``)."""

@@ -1,0 +1,3 @@
+from pixels2legs.bench.parts import main
+
+main()

@@ -1,0 +1,330 @@
+"""Many training runs as one program: the members of a sweep, stacked and vmapped.
+
+A sweep's members are every combination of a ``Grid``'s seeds, step sizes and noises. Their ARS
+states are stacked along a leading axis and one jitted, vmapped ARS iteration
+(``Trainer.step`` with each member's ``ars.Rates``) advances them all: M members cost one
+compilation and give the accelerator M times the work of one run. Each member is an ordinary run
+directory under ``OUT/members/`` (config.json, progress.csv, TensorBoard, checkpoints), so
+``evaluate``, ``render`` and ``train --resume`` work on it like on any run; members that share a
+seed start from the same policy and see the same worlds. ``run_sweep`` trains, scores every
+member's unperturbed policy and every seed's starting policy (the untrained baseline) on the same
+fresh worlds, and writes results.csv, untrained.csv, results.md, sweep.png and best.json.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import itertools
+import math
+import sys
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from tqdm import tqdm
+
+from pixels2legs.learn import ars, checkpoints, evaluation, figures, progress, runs
+from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
+
+SWEEP_FILE = "sweep.json"
+RESULTS_FILE = "results.csv"
+UNTRAINED_FILE = "untrained.csv"
+BEST_FILE = "best.json"
+MEMBERS_DIR = "members"
+
+
+@dataclasses.dataclass(frozen=True)
+class Grid:
+    """The values a sweep combines: every seed with every step size and every noise."""
+
+    seeds: tuple[int, ...] = (0, 1, 2)
+    step_sizes: tuple[float, ...] = (0.02,)
+    noises: tuple[float, ...] = (0.02,)
+
+    def __post_init__(self):
+        for name, values in (("--seeds", self.seeds), ("--step-size", self.step_sizes),
+                             ("--noise", self.noises)):
+            if not values:
+                raise ValueError(f"empty sweep range: {name} gives no value")
+            if len(set(values)) != len(values):
+                raise ValueError(f"{name} repeats a value: {' '.join(map(str, values))}")
+        if min(self.seeds) < 0:
+            raise ValueError(f"--seeds {min(self.seeds)} must be zero or positive")
+        for value in self.step_sizes + self.noises:
+            if not 0 < value < math.inf:
+                raise ValueError(f"step size and noise {value} must be positive and finite")
+
+    @property
+    def settings(self) -> list[tuple[float, float]]:
+        """(step size, noise) pairs; each is trained once per seed."""
+        return list(itertools.product(self.step_sizes, self.noises))
+
+    def members(self, base: TrainConfig) -> list[TrainConfig]:
+        return [dataclasses.replace(base, seed=seed, ars=dataclasses.replace(
+                    base.ars, step_size=step_size, noise=noise))
+                for (step_size, noise), seed in itertools.product(self.settings, self.seeds)]
+
+
+def parse_values(texts: list[str], kind: type) -> tuple:
+    """Values from the command line: numbers, or ``LOW:HIGH:N`` for N geometric steps."""
+    values = []
+    for text in texts:
+        if text.count(":") != 2:
+            values.append(kind(text))
+            continue
+        low, high, count = text.split(":")
+        low, high, count = float(low), float(high), int(count)
+        if count < 1 or not 0 < low <= high:
+            raise ValueError(f"empty sweep range: {text} (LOW:HIGH:N needs 0 < LOW <= HIGH "
+                             "and N >= 1)")
+        values.extend(kind(v) for v in np.geomspace(low, high, count))
+    return tuple(values)
+
+
+def member_name(config: TrainConfig) -> str:
+    return f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
+
+
+@dataclasses.dataclass
+class Members:
+    """A sweep's members: their configs and run directories, the shared trainer, the stacked
+    ARS states (leading axis: member)."""
+
+    configs: list[TrainConfig]
+    run_dirs: list[Path]
+    trainer: Trainer
+    states: ars.ARSState
+
+    @property
+    def rates(self) -> ars.Rates:
+        return ars.Rates(step_size=jnp.array([c.ars.step_size for c in self.configs], jnp.float32),
+                         noise=jnp.array([c.ars.noise for c in self.configs], jnp.float32))
+
+
+def stack(states: list[ars.ARSState]) -> ars.ARSState:
+    return jax.tree.map(lambda *xs: jnp.stack(xs), *states)
+
+
+def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
+    """Fresh members (``--ll-from`` loaded as in ``train``), each with its run directory."""
+    configs = grid.members(base)
+    trainer = trainer_for(configs[0])
+    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in configs]
+    states = [runs.fresh_state(c, trainer) for c in configs]
+    for config, run_dir in zip(configs, run_dirs):
+        checkpoints.save_config_dict(run_dir, config.to_dict())
+    return Members(configs, run_dirs, trainer, stack(states))
+
+
+def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
+    """The members at the last iteration every one of them has a checkpoint of."""
+    configs = grid.members(base)
+    trainer = trainer_for(configs[0])
+    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in configs]
+    saved = [sorted(checkpoints.manager(d).all_steps()) for d in run_dirs]
+    if not all(saved):  # killed before the first checkpoints were whole
+        return start_members(base, grid, out)
+    common = min(steps[-1] for steps in saved)
+    states = []
+    for config, run_dir in zip(configs, run_dirs):
+        checkpoints.save_config_dict(run_dir, config.to_dict())
+        tree = checkpoints.restore(run_dir, common)
+        checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
+        checkpoints.discard_after(run_dir, common)
+        states.append(checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps))
+    return Members(configs, run_dirs, trainer, stack(states))
+
+
+_COMPILED: dict = {}
+
+
+def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):
+    """One ARS iteration of every member, ``(states, rates) -> (states, logs)``, compiled once
+    per trainer and number of members; and the seconds the compilation took."""
+    key = (trainer, states.theta.shape[0])
+    if key not in _COMPILED:
+        began = time.perf_counter()
+        program = trainer.jit(jax.vmap(trainer.step), donate_argnums=0)
+        _COMPILED[key] = program.lower(states, rates).compile(), time.perf_counter() - began
+    return _COMPILED[key]
+
+
+@functools.lru_cache(maxsize=8)
+def score_program(trainer: Trainer, episodes: int, seed: int):
+    """Every member's unperturbed policy on the same ``episodes`` fresh worlds."""
+    keys = jax.random.split(jax.random.key(seed), (1, episodes))
+
+    def one(theta, obs):
+        params = jax.tree.map(lambda x: x[None], trainer.unravel(theta))
+        return trainer.hierarchy.run(params, ars.normalizer(obs), keys)
+
+    return trainer.jit(jax.vmap(one))
+
+
+def member(stacked, i: int):
+    """Member ``i``'s slice of a stacked pytree (states, iteration logs, episodes)."""
+    return jax.tree.map(lambda x: x[i], stacked)
+
+
+def save_members(managers, states: ars.ARSState, unravel, first: bool = False) -> None:
+    """A checkpoint of every member (with ``first``, only of those that have none yet)."""
+    for i, mgr in enumerate(managers):
+        if not (first and mgr.all_steps()):
+            checkpoints.save(mgr, member(states, i), unravel)
+
+
+def train_members(members: Members, iterations: int, minutes: float | None = None,
+                  quiet: bool = False) -> Members:
+    """Iterate every member to ``iterations`` together, logging and checkpointing each."""
+    trainer, every = members.trainer, members.configs[0].checkpoint_every
+    start = int(members.states.iteration[0])
+    managers = [checkpoints.manager(d) for d in members.run_dirs]
+    if start == 0:
+        save_members(managers, members.states, trainer.unravel, first=True)
+    program, compile_s = sweep_program(trainer, members.states, members.rates)
+    logs = [progress.ProgressLog(d, start, iterations, trainer.envs, quiet=True)
+            for d in members.run_dirs]
+    bar = tqdm(total=iterations, initial=start, unit="it", disable=quiet, dynamic_ncols=True,
+               mininterval=1.0 if sys.stderr.isatty() else 30.0)
+    bar.write(f"{len(members.configs)} members x {trainer.envs} envs in one program on "
+              f"{jax.devices()[0].platform}; compiled in {compile_s:.1f} s")
+    states, rates = members.states, members.rates
+    for states, stats, seconds, out_of_time in iterate(lambda s: program(s, rates), states,
+                                                       iterations, minutes):
+        iteration = int(states.iteration[0])
+        for i, log in enumerate(logs):
+            log.record(iteration, member(stats, i), seconds)
+        if iteration % every == 0 or iteration == iterations or out_of_time:
+            save_members(managers, states, trainer.unravel)
+        bar.set_postfix_str(f"return {np.mean(stats.mean_return):.3f} (best member "
+                            f"{np.max(stats.mean_return):.3f}) "
+                            f"{np.sum(stats.env_steps) / seconds / 1e6:.2f} M steps/s",
+                            refresh=False)
+        bar.update(1)
+        if out_of_time:
+            bar.write(f"stopping after {minutes} minutes at iteration {iteration}")
+    bar.close()
+    for mgr, log in zip(managers, logs):
+        mgr.wait_until_finished()
+        log.close(compile_s)
+    return dataclasses.replace(members, states=states)
+
+
+def starting_states(members: Members) -> tuple[list[int], ars.ARSState]:
+    """Every seed's starting policy (each member of that seed starts from it), stacked."""
+    seeds = sorted({c.seed for c in members.configs})
+    first = {seed: next(c for c in members.configs if c.seed == seed) for seed in seeds}
+    return seeds, stack([runs.fresh_state(first[seed], members.trainer) for seed in seeds])
+
+
+def score_members(members: Members, episodes: int, seed: int = evaluation.EVALUATION_SEED
+                  ) -> tuple[list[dict], dict[int, dict]]:
+    """Each member's evaluation summary (``evaluation.summarize``), and each seed's starting
+    policy's (the untrained baseline, by seed): one program, the same fresh worlds."""
+    seeds, start = starting_states(members)
+    theta = jnp.concatenate([members.states.theta, start.theta])
+    obs = jax.tree.map(lambda a, b: jnp.concatenate([a, b]), members.states.obs, start.obs)
+    theta, obs = members.trainer.replicated((theta, obs))
+    results = jax.device_get(score_program(members.trainer, episodes, seed)(theta, obs))
+    task, count = members.configs[0].task, len(members.configs)
+    summaries = [evaluation.summarize(task, member(results, i))
+                 for i in range(count + len(seeds))]
+    return summaries[:count], dict(zip(seeds, summaries[count:]))
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepResult:
+    rows: list[dict]  # one per member: its values, training return and evaluation summary
+    best: TrainConfig  # the setting with the best mean score over seeds (seed: the first)
+    best_score: float
+    untrained: dict[int, dict] = dataclasses.field(default_factory=dict)  # by seed
+
+
+def member_rows(members: Members, summaries: list[dict]) -> list[dict]:
+    rows = []
+    for config, run_dir, summary in zip(members.configs, members.run_dirs, summaries):
+        trained = progress.read_rows(run_dir / progress.CSV_FILE)
+        rows.append({"member": run_dir.name, "seed": config.seed,
+                     "step_size": config.ars.step_size, "noise": config.ars.noise,
+                     "directions": config.ars.directions, "top": config.ars.top,
+                     "iterations": int(members.states.iteration[0]),
+                     "train_return": float(trained[-1]["mean_return"]) if trained else math.nan,
+                     **summary})
+    return rows
+
+
+def by_setting(rows: list[dict]) -> dict[tuple[float, float], list[dict]]:
+    settings: dict[tuple[float, float], list[dict]] = {}
+    for row in rows:
+        settings.setdefault((row["step_size"], row["noise"]), []).append(row)
+    return settings
+
+
+def best_setting(rows: list[dict], configs: list[TrainConfig]) -> tuple[TrainConfig, float]:
+    """The first member's config of the setting with the best mean evaluation return."""
+    scores = {key: float(np.mean([r["mean_return"] for r in group]))
+              for key, group in by_setting(rows).items()}
+    step_size, noise = max(scores, key=scores.get)
+    best = next(c for c in configs if (c.ars.step_size, c.ars.noise) == (step_size, noise))
+    return best, scores[(step_size, noise)]
+
+
+def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
+              minutes: float | None = None, resume: bool = False, quiet: bool = False
+              ) -> SweepResult:
+    """Train, score and report one sweep in ``out`` (resuming what is there with ``resume``).
+    The caller writes its record (``sweep_record``) to ``out/sweep.json`` first."""
+    members = (resume_members if resume else start_members)(base, grid, out)
+    members = train_members(members, base.iterations, minutes, quiet)
+    if int(members.states.iteration[0]) < base.iterations:  # out of time: --resume goes on
+        return SweepResult([], members.configs[0], math.nan)
+    summaries, untrained = score_members(members, eval_episodes)
+    rows = member_rows(members, summaries)
+    best, score = best_setting(rows, members.configs)
+    write_results(out, rows, members, untrained)
+    checkpoints.write_json(out / BEST_FILE, best.to_dict())
+    return SweepResult(rows, best, score, untrained)
+
+
+def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
+    """What ``sweep.json`` holds to resume a sweep (a search adds its space and trials)."""
+    return {"base": base.to_dict(), "grid": dataclasses.asdict(grid),
+            "eval_episodes": eval_episodes}
+
+
+def write_results(out: Path, rows: list[dict], members: Members,
+                  untrained: dict[int, dict]) -> None:
+    baseline = [{"seed": seed, **summary} for seed, summary in untrained.items()]
+    progress.write_rows(out / UNTRAINED_FILE, baseline, list(baseline[0]))
+    (out / "results.md").write_text(results_table(rows, untrained) + "\n")
+    c = members.configs[0]
+    figures.draw_sweep(out / "sweep.png", rows, members.run_dirs,
+                       f"{c.task} / {c.policy.kind} / HL {c.schedule.hl_period}: "
+                       f"{c.ars.directions} directions, top {c.ars.top}, {c.iterations} "
+                       f"iterations, {len(rows)} members")
+    progress.write_rows(out / RESULTS_FILE, rows, list(rows[0]))  # last: it marks the sweep done
+
+
+def results_table(rows: list[dict], untrained: dict[int, dict] | None = None) -> str:
+    """One row per setting, best first: evaluation return and success over seeds; then the
+    seeds' starting policies on the same worlds, where given."""
+    lines = ["| step size | noise | seeds | eval return (mean +- std over seeds) | "
+             "success rate | training return |", "| --- | --- | --- | --- | --- | --- |"]
+    groups = sorted(by_setting(rows).items(),
+                    key=lambda kv: -np.mean([r["mean_return"] for r in kv[1]]))
+    for (step_size, noise), group in groups:
+        returns = [r["mean_return"] for r in group]
+        lines.append(f"| {step_size:g} | {noise:g} | {len(group)} | {np.mean(returns):.3f} +- "
+                     f"{np.std(returns):.3f} | {np.mean([r['success_rate'] for r in group]):.2f}"
+                     f" | {np.mean([r['train_return'] for r in group]):.3f} |")
+    if untrained:
+        returns = [s["mean_return"] for s in untrained.values()]
+        lines.append(f"| untrained | - | {len(returns)} | {np.mean(returns):.3f} +- "
+                     f"{np.std(returns):.3f} | "
+                     f"{np.mean([s['success_rate'] for s in untrained.values()]):.2f} | - |")
+    return "\n".join(lines)
+
+

@@ -1,0 +1,162 @@
+"""The command line's view of a ``TrainConfig``: one table of flags, each naming the config
+field it sets. The options a parser takes, the config that parsed flags give and the flags of a
+config (``--config FILE`` defaults, resume checks) are all derived from that table, so a new
+config field is one more row. ``train``, ``sweep`` and resume use it alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from typing import Any, Callable
+
+from pixels2legs.envs import tasks
+from pixels2legs.learn import ars, policy, presets, rollout
+from pixels2legs.learn.trainer import TrainConfig
+
+
+def _same(value):
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class Flag:
+    name: str  # "--hl-period"
+    path: tuple[str, ...]  # the field it sets in TrainConfig.to_dict(): ("schedule", "hl_period")
+    kwargs: dict  # argparse's, but the default (the config's own)
+    to_config: Callable[[Any], Any] = _same  # the parsed value as the field's
+    to_flag: Callable[[Any], Any] = _same  # the field's value as the flag's
+    optional: bool = False  # its default is None: "not given", which keeps the config's value
+
+    @property
+    def dest(self) -> str:
+        return self.name[2:].replace("-", "_")
+
+
+def _optional_str(value):
+    return None if value is None else str(value)
+
+
+def flags() -> list[Flag]:
+    """Every flag of a ``TrainConfig``, in the order ``--help`` lists them."""
+    F = Flag
+    return [
+        F("--task", ("task",), dict(help=f"one of {', '.join(tasks.names())}")),
+        F("--policy", ("policy", "kind"), dict(help=", ".join(policy.KINDS))),
+        F("--hl-period", ("schedule", "hl_period"),
+          dict(help="variable or a fixed period of 1, 50, 150 or 300 LL steps (the cnn "
+                    "policy: 1)"), rollout.parse_period, str),
+        F("--hl-grid", ("schedule", "grid"),
+          dict(type=int, help="LL steps between HL passes of the variable period")),
+        F("--latent-dim", ("policy", "latent_dim"), dict(type=int, help="1, 2, 4, 8")),
+        F("--ll-command-init", ("policy", "ll_command_init"),
+          dict(type=float, metavar="STD", help="start the LL's weights on the command at this "
+                                               "std (default 0: zero, as the paper)")),
+        F("--seed", ("seed",), dict(type=int)),
+        F("--iterations", ("iterations",),
+          dict(type=int, help=f"ARS iterations (default {TrainConfig.iterations})"),
+          optional=True),
+        F("--max-steps", ("max_steps",), dict(type=int, help="LL steps per episode")),
+        F("--horizon-start", ("curriculum", "start"),
+          dict(type=int, metavar="STEPS", help="start training on episodes cut at STEPS LL "
+               "steps, lengthened as the population survives them (default: whole episodes; "
+               "pixels2legs.learn.curriculum)")),
+        F("--horizon-survival", ("curriculum", "survival"),
+          dict(type=float, help="share of episodes living to the horizon that lengthens it")),
+        F("--horizon-growth", ("curriculum", "growth"),
+          dict(type=float, help="factor by which the horizon lengthens")),
+        F("--unroll", ("schedule", "unroll"),
+          dict(type=int, help="LL steps per turn of the rollout's scan (speed only)")),
+        F("--directions", ("ars", "directions"), dict(type=int, help="ARS N")),
+        F("--top", ("ars", "top"), dict(type=int, help="ARS b, directions kept")),
+        F("--step-size", ("ars", "step_size"), dict(type=float, help="ARS alpha")),
+        F("--noise", ("ars", "noise"), dict(type=float, help="ARS nu")),
+        F("--episodes", ("ars", "episodes"), dict(type=int, help="per perturbation")),
+        F("--optimizer", ("ars", "optimizer"),
+          dict(choices=ars.OPTIMIZERS, help="ars: the V2-t step (the paper's); adam: Adam on "
+               "its gradient estimate, --step-size being Adam's (try 0.002)")),
+        F("--checkpoint-every", ("checkpoint_every",), dict(type=int)),
+        F("--ll-from", ("ll_from",), dict(metavar="CHECKPOINT", help="load this run's (or "
+                                          "checkpoint's) LL and freeze it"), _optional_str),
+        F("--finetune-ll", ("finetune_ll",),
+          dict(action="store_true", help="train the loaded LL too")),
+    ]
+
+
+def _field(tree: dict, path: tuple[str, ...]):
+    for key in path:
+        tree = tree[key]
+    return tree
+
+
+def add_config_options(parser: argparse.ArgumentParser, leave_out=()) -> None:
+    """The options that make up a ``TrainConfig`` (but those in ``leave_out``), and --config;
+    each defaults to the default config's value."""
+    defaults = flags_of(TrainConfig())
+    for flag in flags():
+        if flag.dest not in leave_out:
+            kwargs = dict(flag.kwargs)
+            if kwargs.get("action") != "store_true":
+                kwargs["default"] = None if flag.optional else defaults[flag.dest]
+            parser.add_argument(flag.name, **kwargs)
+    parser.add_argument("--config", default=None, metavar="FILE_OR_PRESET",
+                        help="a config.json (a run's, or a sweep's best.json) or a preset "
+                             f"({', '.join(presets.names())}) giving the defaults; the flags "
+                             "given override it")
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    """The config that parsed flags give (flags a parser left out keep the default's)."""
+    nested: dict = {}
+    for flag in flags():
+        value = getattr(args, flag.dest, None)
+        if hasattr(args, flag.dest) and not (flag.optional and value is None):
+            *parents, leaf = flag.path
+            node = nested
+            for key in parents:
+                node = node.setdefault(key, {})
+            node[leaf] = flag.to_config(value)
+    return TrainConfig.from_dict(nested)
+
+
+def flags_of(config: TrainConfig) -> dict:
+    """``config`` as the values of the command line's options (by dest)."""
+    fields = config.to_dict()
+    return {flag.dest: flag.to_flag(_field(fields, flag.path)) for flag in flags()}
+
+
+ConfigFileError = presets.ConfigFileError
+
+
+def parse_with_config(parser: argparse.ArgumentParser, argv=None) -> argparse.Namespace:
+    """Parse ``argv``; with ``--config FILE_OR_PRESET``, that config gives the defaults the
+    flags given override. ConfigFileError (one line) where it cannot be read."""
+    args = parser.parse_args(argv)
+    if args.config is not None:
+        path = presets.config_path(args.config)
+        try:
+            config = TrainConfig.from_dict(json.loads(path.read_text()))
+        except (OSError, ValueError, TypeError, KeyError) as error:
+            raise ConfigFileError(f"--config {args.config} is not a pixels2legs train config "
+                                  f"({type(error).__name__}: {error})") from None
+        parser.set_defaults(**flags_of(config))
+        args = parser.parse_args(argv)
+    return args
+
+
+def changed_options(args: argparse.Namespace, defaults: argparse.Namespace, keeps: set) -> str:
+    """The options given a value other than their default, but those in ``keeps``, as flags
+    ("--noise, --task"); empty if none."""
+    given = vars(defaults)
+    extra = sorted(k for k, v in vars(args).items() if k not in keeps and v != given.get(k))
+    return ", ".join("--" + k.replace("_", "-") for k in extra)
+
+
+def check_config_args(args: argparse.Namespace) -> None:
+    """Refuse config options that do not go together (ValueError, one line)."""
+    if args.hl_grid != TrainConfig().schedule.grid and args.hl_period != "variable":
+        raise ValueError(f"--hl-grid sets the variable period's grid; HL period "
+                         f"{args.hl_period} is fixed")
+    if args.ll_from is not None and args.policy == "cnn":
+        raise ValueError("--ll-from gives an LL to a hierarchical policy; the cnn policy has none")

@@ -1,0 +1,193 @@
+"""The policies, as pure ``init`` / ``high`` / ``low`` functions over parameter pytrees (flax).
+
+Three kinds (``PolicyConfig.kind``):
+
+- ``hrl``: the paper's hierarchy. The high level (HL) is a CNN on the 16x16 depth image: three
+  3x3 VALID convolutions with 4, 8 and 8 channels (ReLU), a 2x2 max-pool of stride 2, flatten,
+  a dense layer to a 10-D tanh feature, the task input concatenated, and a dense layer to
+  ``1 + latent_dim`` outputs clipped to [-1, 1]: the first is the duration of the command, the
+  rest the latent command. The low level (LL) is one linear layer without bias from [latent,
+  roll, pitch, roll rate, pitch rate, 12 motor angles, cos and sin of the TG phase] to
+  ``LL_OUTPUTS``: 12 motor residuals and the 3 PMTG parameters.
+- ``cnn``: the flat baseline, evaluated every step. The same convolutions, pool and 10-D tanh
+  feature; the feature, the task input and the LL's observation go through two dense layers of
+  10 (tanh) to the same 15 outputs.
+- ``hrl-big``: the HL on a 32x32 image with SAME convolutions (the image keeps its size up to
+  the pool), a 64-D feature and two extra dense layers of 32 before the task input: about 135 k
+  parameters. The paper gives the image size, the two layers of 32 and a total of about 130 k;
+  the padding and the feature width are our choice to reach that size.
+
+Both levels see observations already normalized (``ars.Normalizer``). The LL starts at zero, as
+in ARS, so that a fresh policy runs the trajectory generator at the middle of its ranges; the HL
+starts from flax's default initialization (a zero CNN would pass ARS no signal). With a zero LL
+the HL's command changes nothing at first, so a perturbation of the HL moves the return only
+together with one of the LL; ``ll_command_init`` (an option, not the paper's) starts the LL's
+weights on the command at small random values instead.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+from flax import struct
+
+from pixels2legs.envs import pmtg, robot
+
+KINDS = ("hrl", "cnn", "hrl-big")
+LATENT_DIMS = (1, 2, 4, 8)
+CONV_CHANNELS = (4, 8, 8)
+LL_ROBOT_INPUTS = 16  # roll, pitch, their rates, 12 motor angles (robot.ll_observation)
+TG_INPUTS = 2  # cos, sin of the TG phase (pmtg.observation)
+LL_OUTPUTS = robot.NUM_MOTORS + pmtg.NUM_PARAMS
+RESIDUAL_SCALE = 0.25  # rad of motor residual at an LL output of 1
+
+
+@dataclasses.dataclass(frozen=True)
+class PolicyConfig:
+    kind: str = "hrl"
+    latent_dim: int = 2
+    ll_command_init: float = 0.0  # std of the LL's first weights on the command (0: all zero)
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown policy {self.kind!r}; choose one of {', '.join(KINDS)}")
+        if self.latent_dim not in LATENT_DIMS:
+            raise ValueError(f"latent dimension {self.latent_dim} is not one of "
+                             f"{', '.join(map(str, LATENT_DIMS))}")
+        if not 0.0 <= self.ll_command_init < float("inf"):
+            raise ValueError(f"LL command init {self.ll_command_init} must be zero or a "
+                             "positive standard deviation")
+        if self.ll_command_init and not self.hierarchical:
+            raise ValueError("--ll-command-init sets a hierarchical LL's weights; the cnn "
+                             "policy has no command pathway")
+
+    @property
+    def resolution(self) -> int:
+        return 32 if self.kind == "hrl-big" else 16
+
+    @property
+    def hierarchical(self) -> bool:
+        return self.kind != "cnn"
+
+
+class ConvFeatures(nn.Module):
+    """Convolutions and pool, flattened, then a dense tanh feature and optional dense layers."""
+
+    padding: str = "VALID"
+    feature_dim: int = 10
+    hidden: tuple[int, ...] = ()
+
+    @nn.compact
+    def __call__(self, image):
+        x = image[..., None]
+        for channels in CONV_CHANNELS:
+            x = nn.relu(nn.Conv(channels, (3, 3), padding=self.padding)(x))
+        x = nn.max_pool(x, (2, 2), strides=(2, 2))
+        x = nn.tanh(nn.Dense(self.feature_dim)(x.reshape(x.shape[:-3] + (-1,))))
+        for width in self.hidden:
+            x = nn.tanh(nn.Dense(width)(x))
+        return x
+
+
+class HighLevel(nn.Module):
+    """Image and task input -> (duration, latent command) in [-1, 1]."""
+
+    outputs: int
+    padding: str = "VALID"
+    feature_dim: int = 10
+    hidden: tuple[int, ...] = ()
+
+    @nn.compact
+    def __call__(self, image, task_obs):
+        feature = ConvFeatures(self.padding, self.feature_dim, self.hidden)(image)
+        x = jnp.concatenate([feature, task_obs], axis=-1)
+        return jnp.clip(nn.Dense(self.outputs)(x), -1.0, 1.0)
+
+
+class FlatHead(nn.Module):
+    """The flat CNN's layers after the feature: two dense tanh layers of 10, then the actions."""
+
+    @nn.compact
+    def __call__(self, x):
+        for _ in range(2):
+            x = nn.tanh(nn.Dense(10)(x))
+        return nn.Dense(LL_OUTPUTS)(x)
+
+
+@struct.dataclass
+class HighOutput:
+    command: jax.Array  # what the low level receives until the next HL decision
+    duration: jax.Array  # in [-1, 1]; scaled to LL steps by the rollout (ignored for ``cnn``)
+
+
+class Policy:
+    """One policy kind for a task with ``task_obs_dim`` task inputs."""
+
+    def __init__(self, config: PolicyConfig, task_obs_dim: int):
+        self.config = config
+        self.task_obs_dim = task_obs_dim
+        if config.kind == "cnn":
+            self.high_net = ConvFeatures()
+            self.command_dim = 10 + task_obs_dim
+            self.low_net = FlatHead()
+        else:
+            big = config.kind == "hrl-big"
+            self.high_net = HighLevel(1 + config.latent_dim, padding="SAME" if big else "VALID",
+                                      feature_dim=64 if big else 10,
+                                      hidden=(32, 32) if big else ())
+            self.command_dim = config.latent_dim
+            self.low_net = nn.Dense(LL_OUTPUTS, use_bias=False, kernel_init=nn.initializers.zeros)
+
+    @property
+    def ll_input_dim(self) -> int:
+        return self.command_dim + LL_ROBOT_INPUTS + TG_INPUTS
+
+    def init(self, rng) -> dict:
+        k_high, k_low = jax.random.split(rng)
+        image = jnp.zeros((self.config.resolution,) * 2)
+        task_obs = jnp.zeros((self.task_obs_dim,))
+        high_args = (image,) if self.config.kind == "cnn" else (image, task_obs)
+        low = self.low_net.init(k_low, jnp.zeros((self.ll_input_dim,)))["params"]
+        if self.config.ll_command_init:
+            k_command = jax.random.fold_in(k_low, 1)
+            low = {**low, "kernel": self.command_weights(k_command, low["kernel"])}
+        return {"high": self.high_net.init(k_high, *high_args)["params"], "low": low}
+
+    def command_weights(self, rng, kernel: jax.Array) -> jax.Array:
+        """``kernel`` with small random weights on the command's rows (the LL's first
+        inputs), so that the HL moves the return from the first iteration on."""
+        rows = (self.command_dim, kernel.shape[1])
+        return kernel.at[:self.command_dim].set(
+            self.config.ll_command_init * jax.random.normal(rng, rows))
+
+    def high(self, params, image, task_obs) -> HighOutput:
+        if self.config.kind == "cnn":
+            feature = self.high_net.apply({"params": params["high"]}, image)
+            return HighOutput(jnp.concatenate([feature, task_obs]), jnp.float32(-1.0))
+        out = self.high_net.apply({"params": params["high"]}, image, task_obs)
+        return HighOutput(out[1:], out[0])
+
+    def low(self, params, command, ll_obs) -> jax.Array:
+        """LL outputs in [-1, 1]: 12 residuals (x RESIDUAL_SCALE rad), then PMTG's 3 params."""
+        x = jnp.concatenate([command, ll_obs])
+        return jnp.clip(self.low_net.apply({"params": params["low"]}, x), -1.0, 1.0)
+
+
+def count(tree) -> int:
+    return int(sum(x.size for x in jax.tree.leaves(tree)))
+
+
+def parameter_counts(config: PolicyConfig, task_obs_dim: int) -> dict[str, int]:
+    """Numbers of HL, LL and all parameters (shapes only; nothing is computed)."""
+    policy = Policy(config, task_obs_dim)
+    params = jax.eval_shape(policy.init, jax.random.key(0))
+    high, low = count(params["high"]), count(params["low"])
+    return {"high": high, "low": low, "total": high + low}
+
+
+def effective_size(counts: dict[str, int], hl_period: float) -> float:
+    """The paper's effective policy size: HL parameters per LL step plus the LL's."""
+    return counts["high"] / hl_period + counts["low"]

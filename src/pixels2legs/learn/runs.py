@@ -1,0 +1,114 @@
+"""Training runs on disk: a run directory started from a config or continued from its last
+checkpoint, the state a run starts from (a fresh policy, or one with a transferred LL), and the
+loop that iterates, logs and checkpoints it (``pixels2legs.apps.train`` is its command line)."""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+from pathlib import Path
+
+import jax
+
+from pixels2legs.learn import ars, checkpoints, hosts, progress
+from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
+
+
+@dataclasses.dataclass
+class Run:
+    config: TrainConfig
+    trainer: Trainer
+    state: ars.ARSState
+    run_dir: Path
+
+
+def default_run_dir(config: TrainConfig) -> Path:
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{config.task}-{config.policy.kind}-seed{config.seed}-{stamp}"
+
+
+def start(config: TrainConfig, run_dir: Path | None = None) -> Run:
+    """A new run of ``config`` in ``run_dir`` (default: ``default_run_dir``), refused where
+    the directory holds a run already."""
+    run_dir = run_dir or default_run_dir(config)
+    if (run_dir / checkpoints.CONFIG_FILE).exists():
+        raise checkpoints.CheckpointError(f"{run_dir} already holds a run; continue it with "
+                                          f"--resume {run_dir} or choose another --run-dir")
+    hosts.barrier("run directory checked")  # by every process, before process 0 writes to it
+    trainer = trainer_for(config)
+    state = fresh_state(config, trainer)
+    checkpoints.save_config_dict(run_dir, config.to_dict())
+    return Run(config, trainer, state, run_dir)
+
+
+def resume(run_dir: Path, iterations: int | None) -> Run:
+    try:
+        config = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
+    except (TypeError, KeyError) as error:
+        raise checkpoints.CheckpointError(f"{run_dir}/config.json is not a pixels2legs train "
+                                          f"config ({error})") from None
+    if iterations is not None:
+        config = dataclasses.replace(config, iterations=iterations)
+        checkpoints.save_config_dict(run_dir, config.to_dict())
+    trainer = trainer_for(config)
+    if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
+        return Run(config, trainer, fresh_state(config, trainer), run_dir)
+    tree = checkpoints.restore(run_dir)
+    checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
+    checkpoints.discard_after(run_dir, int(tree["iteration"]))
+    state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps)
+    return Run(config, trainer, state, run_dir)
+
+
+def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+    """The state a run starts from: a new policy, or one with the ``--ll-from`` LL."""
+    if config.ll_from is None:
+        return trainer.initial_state(config.seed)
+    return transfer_state(config, trainer)
+
+
+def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+    """A fresh state whose LL (and its input statistics) come from ``config.ll_from``."""
+    source_dir, iteration = checkpoints.run_dir_of(config.ll_from)
+    source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
+    if not source.policy.hierarchical:
+        raise checkpoints.CheckpointError(f"--ll-from {config.ll_from}: a {source.policy.kind} "
+                                          "policy has no LL to transfer")
+    if source.policy.latent_dim != config.policy.latent_dim:
+        raise checkpoints.CheckpointError(
+            f"--ll-from {config.ll_from} has latent dimension {source.policy.latent_dim}; "
+            f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
+    tree = checkpoints.restore(source_dir, iteration)
+    checkpoints.check_params(tree["params"]["low"], trainer.template["low"],
+                             f"--ll-from {config.ll_from}")
+    stats = ars.RunningStats(**tree["obs"])
+    return trainer.initial_state(config.seed, ll_params=tree["params"]["low"],
+                                 freeze_ll=not config.finetune_ll, ll_stats=stats)
+
+
+def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:
+    """Iterate to ``config.iterations`` (or for ``minutes``), logging and checkpointing."""
+    config, trainer, state = run.config, run.trainer, run.state
+    mgr = checkpoints.manager(run.run_dir)
+    start = int(state.iteration)
+    if not mgr.all_steps():
+        checkpoints.save(mgr, state, trainer.unravel)
+    compiled = trainer.compiled(state)
+    compile_s = trainer.compile_seconds
+    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet,
+                               minutes)
+    log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
+                f"{trainer.envs} envs per iteration on {jax.device_count()} "
+                f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
+    for state, stats, seconds, out_of_time in iterate(compiled, state, config.iterations,
+                                                      minutes):
+        iteration = int(state.iteration)
+        log.record(iteration, stats, seconds)
+        if (iteration % config.checkpoint_every == 0 or iteration == config.iterations
+                or out_of_time):
+            checkpoints.save(mgr, state, trainer.unravel)
+        if out_of_time:
+            log.message(f"stopping after {minutes} minutes at iteration {iteration}")
+    mgr.wait_until_finished()
+    log.close(compile_s)
+    return state

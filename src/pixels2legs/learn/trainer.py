@@ -1,0 +1,245 @@
+"""The training program: one ARS iteration over the whole population as one jitted XLA program.
+
+``TrainConfig`` is the resolved configuration of a run (frozen dataclasses with working
+defaults). ``Trainer`` builds, once per program-shaping part of a config, the task, the policy,
+the hierarchical rollout and ``iteration(state) -> (state, IterationLog)``: ask, every
+perturbation's episodes, tell and the observation statistics, all in one program; ``iterate``
+runs such a program against an iteration count and a wall-clock budget. The population
+(directions x 2 signs x episodes envs) is sharded along its direction axis with ``jax.sharding``
+over every device JAX sees (all hosts' under ``jax.distributed``) or the first ``devices`` of
+them; on one device the constraint is a no-op.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from flax import struct
+from jax.flatten_util import ravel_pytree
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+from pixels2legs.envs import tasks, world
+from pixels2legs.learn import ars, curriculum, policy, rollout, xla_options
+from pixels2legs.envs.world import Reason
+from pixels2legs.precision import precise
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    task: str = "cliff"
+    policy: policy.PolicyConfig = policy.PolicyConfig()
+    schedule: rollout.Schedule = rollout.Schedule()
+    ars: ars.ARSConfig = ars.ARSConfig()
+    max_steps: int = world.MAX_STEPS
+    curriculum: curriculum.Curriculum = curriculum.Curriculum()
+    seed: int = 0
+    iterations: int = 200
+    checkpoint_every: int = 10
+    ll_from: str | None = None  # checkpoint whose LL is loaded
+    finetune_ll: bool = False  # train the loaded LL instead of freezing it
+
+    def __post_init__(self):
+        if self.task not in tasks.names():
+            raise ValueError(f"unknown task {self.task!r}; choose one of "
+                             f"{', '.join(tasks.names())}")
+        if not self.policy.hierarchical and self.schedule.hl_period == "variable":
+            object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))  # its default
+        for name, value, least in (("max steps", self.max_steps, 1),
+                                   ("iterations", self.iterations, 0),
+                                   ("checkpoint every", self.checkpoint_every, 1)):
+            if value < least:
+                raise ValueError(f"{name} {value} must be at least {least}")
+        if self.finetune_ll and self.ll_from is None:
+            raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
+
+    @property
+    def program(self) -> tuple:
+        """The parts of the config that shape the compiled program."""
+        return (self.task, self.policy, self.schedule, self.ars, self.max_steps, self.curriculum)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> TrainConfig:
+        """A config from ``to_dict``'s form; fields left out (also inside the parts) keep
+        their defaults, so a preset names only what it changes."""
+        data = dict(data)
+        data["policy"] = policy.PolicyConfig(**data.get("policy", {}))
+        data["schedule"] = rollout.Schedule(**data.get("schedule", {}))
+        data["ars"] = ars.ARSConfig(**data.get("ars", {}))
+        data["curriculum"] = curriculum.Curriculum(**data.get("curriculum", {}))
+        return cls(**data)
+
+
+@struct.dataclass
+class IterationLog:
+    mean_return: jax.Array
+    max_return: jax.Array
+    mean_length: jax.Array
+    env_steps: jax.Array  # LL steps lived by the whole population this iteration
+    computed_steps: jax.Array  # LL steps the program ran (finished envs wait for the last one)
+    mean_decisions: jax.Array  # HL decisions per episode
+    reasons: jax.Array  # (len(Reason),) share of episodes ending for each reason
+    horizon: jax.Array  # LL steps at which the episodes were cut (the curriculum's)
+
+
+def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> tasks.Task:
+    """The task with its episode length and the camera resolution the policy reads."""
+    cam = dataclasses.replace(tasks.default_config(name).camera,
+                              resolution=policy_config.resolution)
+    return tasks.make(name, max_steps=max_steps, camera=cam)
+
+
+class Trainer:
+    """Everything compiled for one ``TrainConfig.program``; use ``trainer_for(config)``.
+
+    ``hierarchy_type`` swaps in another rollout (the profile's variants that leave a stage out);
+    ``devices`` shards the population over the first that many devices (default: all);
+    ``xla`` names the set of XLA options its programs compile with (``xla_options.SETS``).
+    """
+
+    def __init__(self, config: TrainConfig, hierarchy_type: type = rollout.Hierarchy,
+                 devices: int | None = None, xla: str = xla_options.DEFAULT):
+        self.config = config
+        self.compiler_options = xla_options.compiler_options(xla)
+        self.task = make_task(config.task, config.policy, config.max_steps)
+        self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
+        self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
+        self.template = self.policy.init(jax.random.key(0))
+        _, self.unravel = ravel_pytree(self.template)
+        if devices is not None and not 1 <= devices <= jax.device_count():
+            raise ValueError(f"{devices} devices asked for, but JAX sees {jax.device_count()}")
+        self.mesh = Mesh(np.array(jax.devices()[:devices]), ("population",))
+        devices = self.mesh.size
+        if config.ars.population % devices:
+            raise ValueError(f"population 2 x {config.ars.directions} directions does not split "
+                             f"over {devices} devices; use a multiple of {devices} directions")
+        self.iteration = self.jit(self._iteration, donate_argnums=0)
+        # (params, normalizer, keys, trace) -> Episodes, traced once per trainer
+        self.episodes = self.jit(self.hierarchy.run, static_argnums=3)
+        self._compiled = None
+        self.compile_seconds = 0.0
+
+    def compiled(self, state: ars.ARSState):
+        """The iteration compiled ahead of time for ``state``'s shapes (once per trainer)."""
+        if self._compiled is None:
+            began = time.perf_counter()
+            self._compiled = self.iteration.lower(state).compile()
+            self.compile_seconds = time.perf_counter() - began
+        return self._compiled
+
+    def jit(self, function, **kwargs):
+        """``jax.jit`` with this trainer's XLA options."""
+        return jax.jit(function, compiler_options=self.compiler_options or None, **kwargs)
+
+    @property
+    def envs(self) -> int:
+        return self.config.ars.population * self.config.ars.episodes
+
+    def ravel(self, params) -> jax.Array:
+        return ravel_pytree(params)[0]
+
+    def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
+                      ll_stats: ars.RunningStats | None = None) -> ars.ARSState:
+        """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``)."""
+        params = self.policy.init(jax.random.key(seed))
+        if ll_params is not None:
+            params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
+        trainable = self.ravel({"high": jax.tree.map(jnp.ones_like, params["high"]),
+                                "low": jax.tree.map(lambda x: jnp.full_like(x, not freeze_ll),
+                                                    params["low"])}) > 0
+        horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
+        state = ars.init(self.ravel(params), jax.random.key_data(jax.random.key(seed + 1)),
+                         self.hierarchy.obs_dim, trainable, horizon)
+        if ll_stats is not None:
+            state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim, freeze_ll)
+        return state
+
+    def shard(self, x):
+        return jax.lax.with_sharding_constraint(
+            x, NamedSharding(self.mesh, PartitionSpec("population")))
+
+    def replicated(self, tree):
+        """``tree`` on every device of the mesh, as the iteration leaves its state: inputs
+        placed alike (trained or restored from a checkpoint) share one compiled program."""
+        return jax.device_put(tree, NamedSharding(self.mesh, PartitionSpec()))
+
+    def _iteration(self, state: ars.ARSState):
+        return self.step(state, self.config.ars.rates)
+
+    @precise
+    def step(self, state: ars.ARSState, rates: ars.Rates):
+        """One ARS iteration with ``rates`` in place of the config's step size and noise."""
+        cfg = self.config.ars
+        k_worlds = jax.random.fold_in(state.key, 1)
+        population, deltas, state = ars.ask(cfg, state, rates)
+        worlds = jax.random.split(k_worlds, (cfg.directions, cfg.episodes))
+        keys = self.shard(jnp.concatenate([worlds, worlds]))  # + and - twins share worlds
+        params = jax.vmap(self.unravel)(self.shard(population))
+        horizon = state.horizon
+        episodes = self.hierarchy.run(params, ars.normalizer(state.obs), keys, horizon=horizon)
+        state = ars.tell(cfg, state, deltas, jnp.mean(episodes.returns, axis=1), rates)
+        state = ars.observe(state, episodes.sums)
+        state = state.replace(horizon=self.config.curriculum.next(
+            horizon, curriculum.survived_share(episodes.reason), self.config.max_steps,
+            self.config.schedule.block))
+        return state, iteration_log(episodes, self.config.schedule.block, horizon)
+
+
+def iteration_log(episodes: rollout.Episodes, block: int, horizon) -> IterationLog:
+    reasons = jax.nn.one_hot(episodes.reason.reshape(-1), len(Reason)).mean(axis=0)
+    return IterationLog(mean_return=jnp.mean(episodes.returns),
+                        max_return=jnp.max(jnp.mean(episodes.returns, axis=1)),
+                        mean_length=jnp.mean(episodes.length),
+                        env_steps=jnp.sum(episodes.length),
+                        computed_steps=episodes.blocks * block * episodes.length.size,
+                        mean_decisions=jnp.mean(episodes.decisions), reasons=reasons,
+                        horizon=jnp.asarray(horizon, jnp.int32))
+
+
+def transplant_ll_stats(state: ars.ARSState, source: ars.RunningStats, task_obs_dim: int,
+                        freeze: bool) -> ars.ARSState:
+    """Carry a loaded LL's input statistics (the last LL inputs of the observation)."""
+    n = state.obs.mean.shape[0] - task_obs_dim
+    obs = jax.tree.map(lambda mine, theirs: mine.at[task_obs_dim:].set(theirs[-n:]),
+                       state.obs, source)
+    frozen = state.obs_frozen.at[task_obs_dim:].set(freeze)
+    return state.replace(obs=obs, obs_frozen=frozen)
+
+
+@functools.lru_cache(maxsize=8)
+def _trainer(program: tuple, devices: int | None, xla: str) -> Trainer:
+    task, policy_config, schedule, ars_config, max_steps, horizons = program
+    return Trainer(TrainConfig(task=task, policy=policy_config, schedule=schedule,
+                               ars=ars_config, max_steps=max_steps, curriculum=horizons),
+                   devices=devices, xla=xla)
+
+
+def trainer_for(config: TrainConfig, devices: int | None = None,
+                xla: str = xla_options.DEFAULT) -> Trainer:
+    """The (cached) trainer of ``config``'s program on the first ``devices`` devices (all by
+    default) with XLA option set ``xla``: runs of one shape share one compilation."""
+    return _trainer(config.program, devices, xla)
+
+
+def iterate(program, state, last: int, minutes: float | None = None):
+    """Apply ``program`` (state -> (state, stats)) until the iteration reaches ``last`` or
+    ``minutes`` of wall clock have passed. Yields ``(state, stats on the host, the iteration's
+    seconds, out_of_time)``; a stacked state of sweep members counts by their shared iteration.
+    """
+    deadline = None if minutes is None else time.perf_counter() + 60.0 * minutes
+    while int(np.max(state.iteration)) < last:
+        began = time.perf_counter()
+        state, stats = program(state)
+        stats = jax.device_get(stats)
+        seconds = time.perf_counter() - began
+        out_of_time = deadline is not None and time.perf_counter() > deadline
+        yield state, stats, seconds, out_of_time
+        if out_of_time:
+            return
