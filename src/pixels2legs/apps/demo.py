@@ -28,7 +28,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     for name, value in TROT.items():
         low, high = pmtg.RANGES[name]
         parser.add_argument(f"--{name}", type=float, default=value, help=f"in [{low}, {high}]")
-    parser.add_argument("--out", type=Path, default=Path("demo-output"), help="folder for the PNG")
+    parser.add_argument("--out", type=Path, default=Path("demo-output"),
+                        help="folder for the PNG (default: demo-output/, which git ignores)")
     args = parser.parse_args(argv)
     if args.steps < 1:
         parser.error(f"--steps must be at least 1, got {args.steps}")

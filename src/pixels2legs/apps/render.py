@@ -350,11 +350,9 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def load(args: argparse.Namespace) -> tuple[Evaluation, Trainer]:
-    try:
-        evaluation = Evaluation(args.checkpoint)
-        return evaluation, evaluation.on(args.task, args.max_steps).trainer
-    except ValueError as error:
-        sys.exit(f"pixels2legs.render: error: {error}")
+    """The checkpoint's evaluation and the trainer of the task it is rendered on."""
+    evaluation = Evaluation(args.checkpoint)
+    return evaluation, evaluation.on(args.task, args.max_steps).trainer
 
 
 def gl_problem() -> str | None:
@@ -396,7 +394,10 @@ def describe(trajectory: Trajectory, hierarchy: rollout.Hierarchy) -> str:
 def main(argv=None) -> Path:
     args = parse_args(argv)
     compile_cache.enable()
-    evaluation, chosen = load(args)
+    try:
+        evaluation, chosen = load(args)
+    except ValueError as error:
+        sys.exit(f"pixels2legs.render: error: {error}")
     config, hierarchy = chosen.config, chosen.hierarchy
     out = output_path(args, evaluation, config.task)
     problem = gl_problem()

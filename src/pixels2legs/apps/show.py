@@ -51,7 +51,8 @@ def main(argv=None) -> Path:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.show", description=__doc__)
     parser.add_argument("--task", required=True, choices=tasks.names())
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, default=Path("."), help="folder for the PNG")
+    parser.add_argument("--out", type=Path, default=Path("show-output"),
+                        help="folder for the PNG (default: show-output/, which git ignores)")
     args = parser.parse_args(argv)
     task = tasks.make(args.task)
     print(f"drawing a {args.task} world (seed {args.seed}); the first run compiles for a while",

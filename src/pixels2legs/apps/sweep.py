@@ -110,8 +110,6 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if args.search == 0 and (args.directions_range or args.top_range):
         raise ValueError("--directions-range and --top-range set the --search space; add "
                          "--search TRIALS")
-    if args.minutes is not None and not args.minutes > 0:
-        raise ValueError(f"--minutes {args.minutes} must be a positive number of minutes")
     a = ars.ARSConfig()
     grid = Grid(seeds=tuple(args.seeds),
                 step_sizes=parse_values(args.step_sizes, float) if args.step_sizes

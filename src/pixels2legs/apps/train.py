@@ -53,8 +53,6 @@ RESUME_KEEPS = {"resume", "iterations", "minutes", *hosts.OPTIONS}  # what --res
 
 def check_args(args: argparse.Namespace) -> None:
     """Refuse what the configs cannot see: bad numbers and options that do not go together."""
-    if args.minutes is not None and not args.minutes > 0:
-        raise ValueError(f"--minutes {args.minutes} must be a positive number of minutes")
     if args.seed < 0:
         raise ValueError(f"--seed {args.seed} must be zero or positive")
     if args.resume is not None:

@@ -4,9 +4,10 @@ Per iteration: ``ask`` draws N directions delta_k ~ N(0, I) (zero on frozen coor
 returns the antithetic population theta + nu delta_k (rows 0..N-1) and theta - nu delta_k (rows
 N..2N-1); the caller scores every row; ``tell`` keeps the b directions with the largest
 max(r+, r-), and steps theta <- theta + alpha / (b sigma_R) sum_k (r+_k - r-_k) delta_k, with
-sigma_R the std of those 2b returns. ARS maximizes. ``ARSConfig(optimizer="adam")`` (an option,
-not the paper's) instead steps alpha times Adam's direction (optax's ``scale_by_adam``) for the
-same gradient estimate, with Adam's moments kept in the state.
+sigma_R the std of those 2b returns. ARS maximizes. ``ARS`` is this as a strategy (init / ask /
+tell / observe) that the trainer, its sweeps and the checkpoints take; a strategy that keeps the
+sampling and changes the step (``adam.Adam``) overrides ``step_state`` and ``step``, and
+``optimizers`` names them all.
 
 Observation normalization (the "V2"): ``RunningStats`` holds the count, mean and sum of squared
 deviations of every observation seen in training; the policy sees (x - mean) / std with the
@@ -22,11 +23,9 @@ import dataclasses
 
 import jax
 import jax.numpy as jnp
-import optax
 from flax import struct
 
 MIN_STD = 1e-2  # observation std floor: constant inputs pass through unscaled, not amplified
-OPTIMIZERS = ("ars", "adam")  # the V2-t step itself, or Adam (optax) on its gradient estimate
 
 
 @dataclasses.dataclass(frozen=True)
@@ -36,12 +35,9 @@ class ARSConfig:
     step_size: float = 0.02  # alpha
     noise: float = 0.02  # nu
     episodes: int = 3  # per perturbation; the + and - twins share their worlds
-    optimizer: str = "ars"  # one of OPTIMIZERS; with "adam" the step size is Adam's
+    optimizer: str = "ars"  # a strategy of ``optimizers.STRATEGIES``; "adam": Adam's step size
 
     def __post_init__(self):
-        if self.optimizer not in OPTIMIZERS:
-            raise ValueError(f"unknown optimizer {self.optimizer!r}; choose one of "
-                             f"{', '.join(OPTIMIZERS)}")
         if self.directions < 1 or self.episodes < 1:
             raise ValueError("ARS needs at least one direction and one episode per direction")
         if not 1 <= self.top <= self.directions:
@@ -102,8 +98,7 @@ class ARSState:
     key: jax.Array  # uint32 PRNG key data
     iteration: jax.Array
     horizon: jax.Array  # LL steps of the next training episodes (the trainer's; ARS ignores it)
-    mu: jax.Array  # (P,) Adam's first moment of the gradient estimate (zeros for plain ARS)
-    nu: jax.Array  # (P,) Adam's second moment
+    step_state: dict  # the strategy's own arrays (Adam's moments; empty for V2-t)
 
 
 def stats_init(dim: int) -> RunningStats:
@@ -137,13 +132,12 @@ NO_HORIZON = 2 ** 31 - 1  # a horizon that cuts no episode
 
 
 def init(theta: jax.Array, key: jax.Array, obs_dim: int, trainable=None,
-         horizon: int = NO_HORIZON) -> ARSState:
+         horizon: int = NO_HORIZON, step_state: dict | None = None) -> ARSState:
     trainable = jnp.ones(theta.shape, bool) if trainable is None else jnp.asarray(trainable)
     return ARSState(theta=jnp.asarray(theta, jnp.float32), trainable=trainable.astype(bool),
                     obs=stats_init(obs_dim), obs_frozen=jnp.zeros(obs_dim, bool),
                     key=jnp.asarray(key, jnp.uint32), iteration=jnp.int32(0),
-                    horizon=jnp.int32(horizon), mu=jnp.zeros(theta.shape, jnp.float32),
-                    nu=jnp.zeros(theta.shape, jnp.float32))
+                    horizon=jnp.int32(horizon), step_state=step_state or {})
 
 
 def observe(state: ARSState, sums: ObservationSums) -> ARSState:
@@ -165,9 +159,10 @@ def ask(config: ARSConfig, state: ARSState, rates: Rates | None = None):
 
 
 def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Array,
-         rates: Rates | None = None) -> ARSState:
+         rates: Rates | None = None, step=None) -> ARSState:
     """The V2-t step from the population's returns (2N,), in ``ask``'s row order; ``rates``
-    (default: the config's) gives the step size.
+    (default: the config's) gives the step size; ``step`` ((gradient, step size, state) ->
+    (parameter step, state), default alpha times the gradient) is a strategy's own rule.
 
     A non-finite return (which the rollout never produces: an unstable episode ends with what
     it earned) counts as the population's worst finite one, so it cannot poison the step."""
@@ -178,19 +173,38 @@ def tell(config: ARSConfig, state: ARSState, deltas: jax.Array, returns: jax.Arr
     _, top = jax.lax.top_k(jnp.maximum(plus, minus), config.top)
     sigma = jnp.std(jnp.concatenate([plus[top], minus[top]]))
     weights = (plus[top] - minus[top]) / jnp.maximum(sigma, 1e-8)
+    gradient = (weights @ deltas[top]) / config.top
     step_size = (config.rates if rates is None else rates).step_size
-    if config.optimizer == "adam":
-        direction, state = adam_direction(state, (weights @ deltas[top]) / config.top)
-        step = step_size * direction
-    else:
-        step = step_size / config.top * (weights @ deltas[top])
-    theta = jnp.where(state.trainable, state.theta + step, state.theta)
+    change, state = (step_size * gradient, state) if step is None else step(gradient, step_size,
+                                                                            state)
+    theta = jnp.where(state.trainable, state.theta + change, state.theta)
     return state.replace(theta=theta, iteration=state.iteration + 1)
 
 
-def adam_direction(state: ARSState, gradient: jax.Array) -> tuple[jax.Array, ARSState]:
-    """Adam's (optax's) step direction for the ascent ``gradient``, and the state with its
-    moments advanced; the iteration counts Adam's steps."""
-    moments = optax.ScaleByAdamState(count=state.iteration, mu=state.mu, nu=state.nu)
-    direction, moments = optax.scale_by_adam().update(gradient, moments)
-    return direction, state.replace(mu=moments.mu, nu=moments.nu)
+class ARS:
+    """ARS V2-t as a strategy over ``ARSState``: ``init``, ``ask``, ``tell``, ``observe``."""
+
+    def __init__(self, config: ARSConfig):
+        self.config = config
+
+    def step_state(self, theta: jax.Array) -> dict:
+        """The strategy's own arrays for parameters ``theta`` (V2-t keeps none)."""
+        return {}
+
+    def step(self, gradient, step_size, state: ARSState) -> tuple[jax.Array, ARSState]:
+        """The parameter step for the gradient estimate: alpha times it, for V2-t."""
+        return step_size * gradient, state
+
+    def init(self, theta, key, obs_dim: int, trainable=None,
+             horizon: int = NO_HORIZON) -> ARSState:
+        return init(theta, key, obs_dim, trainable, horizon,
+                    self.step_state(jnp.asarray(theta, jnp.float32)))
+
+    def ask(self, state: ARSState, rates: Rates | None = None):
+        return ask(self.config, state, rates)
+
+    def tell(self, state: ARSState, deltas, returns, rates: Rates | None = None) -> ARSState:
+        return tell(self.config, state, deltas, returns, rates, self.step)
+
+    def observe(self, state: ARSState, sums: ObservationSums) -> ARSState:
+        return observe(state, sums)

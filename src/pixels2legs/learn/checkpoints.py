@@ -8,7 +8,8 @@ be read all the same (a truncated file, a disk that filled up) is reported with 
 one before it is used; ``--resume`` then discards the damaged ones and retrains from there.
 
 A checkpoint holds the ARS state with the parameters as the policy's named pytree, so that a
-checkpoint of another policy shape is refused naming the layer that differs.
+checkpoint of another policy shape is refused naming the layer that differs, and the optimizer
+strategy's own arrays (``step_state``) as a subtree.
 """
 
 from __future__ import annotations
@@ -72,7 +73,7 @@ def state_tree(state: ars.ARSState, unravel) -> dict:
     return {"params": unravel(state.theta), "trainable": state.trainable,
             "obs": {"count": state.obs.count, "mean": state.obs.mean, "m2": state.obs.m2},
             "obs_frozen": state.obs_frozen, "key": state.key, "iteration": state.iteration,
-            "horizon": state.horizon, "mu": state.mu, "nu": state.nu}
+            "horizon": state.horizon, "step_state": state.step_state}
 
 
 def save(mgr: ocp.CheckpointManager, state: ars.ARSState, unravel) -> None:
@@ -141,12 +142,20 @@ def _leaves(tree):
         yield "/".join(str(getattr(k, "key", k)) for k in path), leaf
 
 
-def state_from_tree(tree: dict, ravel, max_steps: int) -> ars.ARSState:
-    """The ARS state of a checkpoint; one written before the horizon curriculum and Adam
-    existed trained on whole episodes of ``max_steps``, with the plain ARS step."""
+def state_from_tree(tree: dict, ravel, max_steps: int,
+                    strategy: ars.ARS | None = None) -> ars.ARSState:
+    """The state of a checkpoint; one written before the horizon curriculum existed trained on
+    whole episodes of ``max_steps``. With ``strategy``, its step state is the saved one where the
+    checkpoint has it (Adam's moments were saved as ``mu`` and ``nu`` before the strategies had a
+    state of their own) and its fresh one where not; without, the saved one as it is."""
     obs = tree["obs"]
     theta = ravel(tree["params"])
-    zeros = np.zeros(theta.shape, np.float32)
+    saved = tree.get("step_state", {k: tree[k] for k in ("mu", "nu") if k in tree})
+    step_state = {k: jnp.asarray(v) for k, v in saved.items()}
+    if strategy is not None:
+        fresh = strategy.step_state(theta)
+        step_state = {k: step_state[k] if k in step_state and step_state[k].shape == v.shape
+                      else v for k, v in fresh.items()}
     return ars.ARSState(theta=theta, trainable=jnp.asarray(tree["trainable"]),
                         obs=ars.RunningStats(count=jnp.asarray(obs["count"]),
                                              mean=jnp.asarray(obs["mean"]),
@@ -154,5 +163,4 @@ def state_from_tree(tree: dict, ravel, max_steps: int) -> ars.ARSState:
                         obs_frozen=jnp.asarray(tree["obs_frozen"]),
                         key=jnp.asarray(tree["key"]), iteration=jnp.asarray(tree["iteration"]),
                         horizon=jnp.asarray(tree.get("horizon", max_steps), jnp.int32),
-                        mu=jnp.asarray(tree.get("mu", zeros)),
-                        nu=jnp.asarray(tree.get("nu", zeros)))
+                        step_state=step_state)

@@ -14,11 +14,9 @@ fresh worlds, and writes results.csv, untrained.csv, results.md, sweep.png and b
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import math
 import sys
-import time
 from pathlib import Path
 
 import jax
@@ -134,34 +132,31 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
         tree = checkpoints.restore(run_dir, common)
         checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
         checkpoints.discard_after(run_dir, common)
-        states.append(checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps))
+        states.append(checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps,
+                                                  trainer.strategy))
     return Members(configs, run_dirs, trainer, stack(states))
 
 
-_COMPILED: dict = {}
-
-
 def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):
-    """One ARS iteration of every member, ``(states, rates) -> (states, logs)``, compiled once
-    per trainer and number of members; and the seconds the compilation took."""
-    key = (trainer, states.theta.shape[0])
-    if key not in _COMPILED:
-        began = time.perf_counter()
+    """One iteration of every member, ``(states, rates) -> (states, logs)``, compiled once per
+    trainer and number of members (kept by the trainer); and the seconds the compilation took."""
+    def build():
         program = trainer.jit(jax.vmap(trainer.step), donate_argnums=0)
-        _COMPILED[key] = program.lower(states, rates).compile(), time.perf_counter() - began
-    return _COMPILED[key]
+        return program.lower(states, rates).compile()
+
+    return trainer.program(("sweep", states.theta.shape[0]), build)
 
 
-@functools.lru_cache(maxsize=8)
 def score_program(trainer: Trainer, episodes: int, seed: int):
-    """Every member's unperturbed policy on the same ``episodes`` fresh worlds."""
+    """Every member's unperturbed policy on the same ``episodes`` fresh worlds (kept by the
+    trainer)."""
     keys = jax.random.split(jax.random.key(seed), (1, episodes))
 
     def one(theta, obs):
         params = jax.tree.map(lambda x: x[None], trainer.unravel(theta))
         return trainer.hierarchy.run(params, ars.normalizer(obs), keys)
 
-    return trainer.jit(jax.vmap(one))
+    return trainer.program(("score", episodes, seed), lambda: trainer.jit(jax.vmap(one)))[0]
 
 
 def member(stacked, i: int):

@@ -12,7 +12,7 @@ import json
 from typing import Any, Callable
 
 from pixels2legs.envs import tasks
-from pixels2legs.learn import ars, policy, presets, rollout
+from pixels2legs.learn import optimizers, policy, presets, rollout
 from pixels2legs.learn.trainer import TrainConfig
 
 
@@ -74,7 +74,7 @@ def flags() -> list[Flag]:
         F("--noise", ("ars", "noise"), dict(type=float, help="ARS nu")),
         F("--episodes", ("ars", "episodes"), dict(type=int, help="per perturbation")),
         F("--optimizer", ("ars", "optimizer"),
-          dict(choices=ars.OPTIMIZERS, help="ars: the V2-t step (the paper's); adam: Adam on "
+          dict(choices=optimizers.names(), help="ars: the V2-t step (the paper's); adam: Adam on "
                "its gradient estimate, --step-size being Adam's (try 0.002)")),
         F("--checkpoint-every", ("checkpoint_every",), dict(type=int)),
         F("--ll-from", ("ll_from",), dict(metavar="CHECKPOINT", help="load this run's (or "
@@ -154,7 +154,11 @@ def changed_options(args: argparse.Namespace, defaults: argparse.Namespace, keep
 
 
 def check_config_args(args: argparse.Namespace) -> None:
-    """Refuse config options that do not go together (ValueError, one line)."""
+    """Refuse config options that do not go together, and a ``--minutes`` budget that is no
+    positive number where the parser has one (ValueError, one line)."""
+    minutes = getattr(args, "minutes", None)
+    if minutes is not None and not minutes > 0:
+        raise ValueError(f"--minutes {minutes} must be a positive number of minutes")
     if args.hl_grid != TrainConfig().schedule.grid and args.hl_period != "variable":
         raise ValueError(f"--hl-grid sets the variable period's grid; HL period "
                          f"{args.hl_period} is fixed")

@@ -2,9 +2,11 @@
 
 ``TrainConfig`` is the resolved configuration of a run (frozen dataclasses with working
 defaults). ``Trainer`` builds, once per program-shaping part of a config, the task, the policy,
-the hierarchical rollout and ``iteration(state) -> (state, IterationLog)``: ask, every
-perturbation's episodes, tell and the observation statistics, all in one program; ``iterate``
-runs such a program against an iteration count and a wall-clock budget. The population
+the hierarchical rollout, the optimizer strategy (``optimizers``) and ``iteration(state) ->
+(state, IterationLog)``: ask, every perturbation's episodes, tell and the observation statistics,
+all in one program; it keeps the programs compiled for it (``program``), so they live as long as
+the trainer does. ``Trainers`` holds the trainers of the last few program shapes; ``iterate``
+runs a program against an iteration count and a wall-clock budget. The population
 (directions x 2 signs x episodes envs) is sharded along its direction axis with ``jax.sharding``
 over every device JAX sees (all hosts' under ``jax.distributed``) or the first ``devices`` of
 them; on one device the constraint is a no-op.
@@ -13,7 +15,6 @@ them; on one device the constraint is a no-op.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import time
 
 import jax
@@ -24,7 +25,7 @@ from jax.flatten_util import ravel_pytree
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from pixels2legs.envs import tasks, world
-from pixels2legs.learn import ars, curriculum, policy, rollout, xla_options
+from pixels2legs.learn import ars, curriculum, optimizers, policy, rollout, xla_options
 from pixels2legs.envs.world import Reason
 from pixels2legs.precision import precise
 
@@ -56,6 +57,7 @@ class TrainConfig:
                 raise ValueError(f"{name} {value} must be at least {least}")
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
+        optimizers.check(self.ars.optimizer)
 
     @property
     def program(self) -> tuple:
@@ -111,6 +113,7 @@ class Trainer:
         self.task = make_task(config.task, config.policy, config.max_steps)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
+        self.strategy = optimizers.make(config.ars)
         self.template = self.policy.init(jax.random.key(0))
         _, self.unravel = ravel_pytree(self.template)
         if devices is not None and not 1 <= devices <= jax.device_count():
@@ -123,16 +126,22 @@ class Trainer:
         self.iteration = self.jit(self._iteration, donate_argnums=0)
         # (params, normalizer, keys, trace) -> Episodes, traced once per trainer
         self.episodes = self.jit(self.hierarchy.run, static_argnums=3)
-        self._compiled = None
+        self._programs: dict = {}
         self.compile_seconds = 0.0
 
     def compiled(self, state: ars.ARSState):
         """The iteration compiled ahead of time for ``state``'s shapes (once per trainer)."""
-        if self._compiled is None:
+        program, self.compile_seconds = self.program(
+            "iteration", lambda: self.iteration.lower(state).compile())
+        return program
+
+    def program(self, key, build):
+        """(``build()``'s program, the seconds it took), built once per ``key`` and kept for
+        this trainer's lifetime: what its sweeps and scores compile lives with it."""
+        if key not in self._programs:
             began = time.perf_counter()
-            self._compiled = self.iteration.lower(state).compile()
-            self.compile_seconds = time.perf_counter() - began
-        return self._compiled
+            self._programs[key] = build(), time.perf_counter() - began
+        return self._programs[key]
 
     def jit(self, function, **kwargs):
         """``jax.jit`` with this trainer's XLA options."""
@@ -155,8 +164,9 @@ class Trainer:
                                 "low": jax.tree.map(lambda x: jnp.full_like(x, not freeze_ll),
                                                     params["low"])}) > 0
         horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
-        state = ars.init(self.ravel(params), jax.random.key_data(jax.random.key(seed + 1)),
-                         self.hierarchy.obs_dim, trainable, horizon)
+        state = self.strategy.init(self.ravel(params),
+                                   jax.random.key_data(jax.random.key(seed + 1)),
+                                   self.hierarchy.obs_dim, trainable, horizon)
         if ll_stats is not None:
             state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim, freeze_ll)
         return state
@@ -175,17 +185,18 @@ class Trainer:
 
     @precise
     def step(self, state: ars.ARSState, rates: ars.Rates):
-        """One ARS iteration with ``rates`` in place of the config's step size and noise."""
+        """One iteration of the strategy with ``rates`` in place of the config's step size and
+        noise."""
         cfg = self.config.ars
         k_worlds = jax.random.fold_in(state.key, 1)
-        population, deltas, state = ars.ask(cfg, state, rates)
+        population, deltas, state = self.strategy.ask(state, rates)
         worlds = jax.random.split(k_worlds, (cfg.directions, cfg.episodes))
         keys = self.shard(jnp.concatenate([worlds, worlds]))  # + and - twins share worlds
         params = jax.vmap(self.unravel)(self.shard(population))
         horizon = state.horizon
         episodes = self.hierarchy.run(params, ars.normalizer(state.obs), keys, horizon=horizon)
-        state = ars.tell(cfg, state, deltas, jnp.mean(episodes.returns, axis=1), rates)
-        state = ars.observe(state, episodes.sums)
+        state = self.strategy.tell(state, deltas, jnp.mean(episodes.returns, axis=1), rates)
+        state = self.strategy.observe(state, episodes.sums)
         state = state.replace(horizon=self.config.curriculum.next(
             horizon, curriculum.survived_share(episodes.reason), self.config.max_steps,
             self.config.schedule.block))
@@ -213,19 +224,42 @@ def transplant_ll_stats(state: ars.ARSState, source: ars.RunningStats, task_obs_
     return state.replace(obs=obs, obs_frozen=frozen)
 
 
-@functools.lru_cache(maxsize=8)
-def _trainer(program: tuple, devices: int | None, xla: str) -> Trainer:
-    task, policy_config, schedule, ars_config, max_steps, horizons = program
-    return Trainer(TrainConfig(task=task, policy=policy_config, schedule=schedule,
-                               ars=ars_config, max_steps=max_steps, curriculum=horizons),
-                   devices=devices, xla=xla)
+class Trainers:
+    """The trainers of the last ``size`` program shapes (with their compiled programs), so that
+    runs of one shape share one compilation; ``clear`` lets them go."""
+
+    def __init__(self, size: int = 8):
+        self.size = size
+        self._held: dict = {}
+
+    def get(self, config: TrainConfig, devices: int | None = None,
+            xla: str = xla_options.DEFAULT) -> Trainer:
+        key = (config.program, devices, xla)
+        trainer = self._held.pop(key, None) or self._build(config, devices, xla)
+        self._held[key] = trainer  # the most recently used last
+        while len(self._held) > self.size:
+            self._held.pop(next(iter(self._held)))
+        return trainer
+
+    @staticmethod
+    def _build(config: TrainConfig, devices: int | None, xla: str) -> Trainer:
+        shape = TrainConfig(task=config.task, policy=config.policy, schedule=config.schedule,
+                            ars=config.ars, max_steps=config.max_steps,
+                            curriculum=config.curriculum)
+        return Trainer(shape, devices=devices, xla=xla)
+
+    def clear(self) -> None:
+        self._held.clear()
+
+
+TRAINERS = Trainers()  # this process's; an app may hold its own
 
 
 def trainer_for(config: TrainConfig, devices: int | None = None,
                 xla: str = xla_options.DEFAULT) -> Trainer:
-    """The (cached) trainer of ``config``'s program on the first ``devices`` devices (all by
-    default) with XLA option set ``xla``: runs of one shape share one compilation."""
-    return _trainer(config.program, devices, xla)
+    """The trainer of ``config``'s program on the first ``devices`` devices (all by default)
+    with XLA option set ``xla``, from ``TRAINERS``."""
+    return TRAINERS.get(config, devices, xla)
 
 
 def iterate(program, state, last: int, minutes: float | None = None):
