@@ -21,7 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 from common import Experiment, parser
 
-from pixels2legs.apps import evaluate
+from pixels2legs.learn.evaluation import summarize
 from pixels2legs.learn import ars, policy
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
@@ -77,7 +77,7 @@ def measure(config: TrainConfig, noises: list[float]) -> tuple[list[dict], list[
 
 
 def row(task: str, part: str, noise: float, normalizer: str, plus, minus) -> dict:
-    summary = evaluate.summarize(task, plus)
+    summary = summarize(task, plus)
     gap = np.asarray(plus.returns) - np.asarray(minus.returns)
     summary["twin_gap"] = float(np.mean(np.abs(np.mean(gap, axis=1))))
     return {"perturbed": part, "noise": noise, "normalizer": normalizer,

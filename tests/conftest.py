@@ -7,7 +7,8 @@ notebooks run last for that."""
 import os
 import tempfile
 
-os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", tempfile.mkdtemp(prefix="pixels2legs-xla-"))
+if "JAX_COMPILATION_CACHE_DIR" not in os.environ:  # each worker inherits the controller's
+    os.environ["JAX_COMPILATION_CACHE_DIR"] = tempfile.mkdtemp(prefix="pixels2legs-xla-")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
 # The tests' programs are compiled with LLVM's optimizations off, which takes a third less time
 # on a CPU; the programs and code paths are the same, only their machine code is slower.
