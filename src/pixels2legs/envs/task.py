@@ -79,7 +79,7 @@ class Task:
     @precise
     def step(self, state: EnvState, action: jax.Array) -> EnvState:
         model = world.env_model(self.mx, state.world)
-        data = mjx.step(model, state.data.replace(ctrl=action))
+        data = world.physics_step(model, state.data.replace(ctrl=action))
         count = state.step + 1
         reason = self.termination(data, state.world)
         reason = jnp.where((reason == Reason.RUNNING) & (count >= self.max_steps),

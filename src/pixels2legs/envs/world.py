@@ -107,7 +107,13 @@ def env_model(mx: mjx.Model, world: World) -> mjx.Model:
 def start_data(mx: mjx.Model, world: World, qpos) -> mjx.Data:
     """Data of a robot at rest at ``qpos`` in ``world``, kinematics computed with its geometry."""
     data = mjx.make_data(mx).replace(qpos=qpos, ctrl=jnp.asarray(robot.DEFAULT_POSE))
-    return precise(mjx.forward)(env_model(mx, world), data)
+    return _forward(env_model(mx, world), data)
+
+
+# Jitted so that every program of a process that resets or steps a task reuses one trace of the
+# physics (tracing MJX takes seconds); XLA inlines the call, the program is the same.
+_forward = jax.jit(precise(mjx.forward))
+physics_step = jax.jit(precise(mjx.step))
 
 
 def heading_quat(yaw):
