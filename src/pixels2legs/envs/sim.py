@@ -30,10 +30,13 @@ class Trajectory:
 def standing_data(model: mujoco.MjModel, mx: mjx.Model) -> mjx.Data:
     """MJX data of the robot standing still in the default pose, kinematics computed."""
     data = mjx.make_data(mx).replace(qpos=jnp.asarray(robot.standing_qpos(model)))
-    return _forward(mx, data)
+    return forward(mx, data)
 
 
-_forward = jax.jit(precise(mjx.forward))
+# Jitted once, so every program of a process that resets or steps the robot reuses one trace of
+# the physics (tracing MJX takes seconds); XLA inlines the call, the program is the same.
+forward = jax.jit(precise(mjx.forward))
+physics_step = jax.jit(precise(mjx.step))
 
 
 @functools.partial(jax.jit, static_argnames=("num_steps", "dt"))
@@ -63,11 +66,11 @@ def rollout(mx: mjx.Model, data: mjx.Data, targets: jax.Array) -> tuple[mjx.Data
     The actuators' control ranges are the joint limits, so MuJoCo clamps targets beyond them.
     """
 
-    def physics_step(data, target):
+    def advance(data, target):
         data = mjx.step(mx, data.replace(ctrl=target))
         return data, record(data)
 
-    return jax.lax.scan(physics_step, data, targets)
+    return jax.lax.scan(advance, data, targets)
 
 
 rollout_jit = jax.jit(rollout)

@@ -12,7 +12,7 @@ import jax
 import jax.numpy as jnp
 import mujoco
 
-from pixels2legs.envs import assets, camera, robot, world
+from pixels2legs.envs import assets, camera, robot, sim, world
 from pixels2legs.envs._quiet_mjx import mjx
 from pixels2legs.envs.world import EnvState, Metrics, Reason, World
 from pixels2legs.precision import precise
@@ -79,7 +79,7 @@ class Task:
     @precise
     def step(self, state: EnvState, action: jax.Array) -> EnvState:
         model = world.env_model(self.mx, state.world)
-        data = world.physics_step(model, state.data.replace(ctrl=action))
+        data = sim.physics_step(model, state.data.replace(ctrl=action))
         count = state.step + 1
         reason = self.termination(data, state.world)
         reason = jnp.where((reason == Reason.RUNNING) & (count >= self.max_steps),

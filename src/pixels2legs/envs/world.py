@@ -18,9 +18,8 @@ import jax.numpy as jnp
 import mujoco
 from flax import struct
 
-from pixels2legs.envs import camera, robot
+from pixels2legs.envs import camera, robot, sim
 from pixels2legs.envs._quiet_mjx import mjx
-from pixels2legs.precision import precise
 
 V_CAP = 0.002  # m per step: 1 m/s at 500 Hz
 MAX_STEPS = 6000
@@ -107,13 +106,7 @@ def env_model(mx: mjx.Model, world: World) -> mjx.Model:
 def start_data(mx: mjx.Model, world: World, qpos) -> mjx.Data:
     """Data of a robot at rest at ``qpos`` in ``world``, kinematics computed with its geometry."""
     data = mjx.make_data(mx).replace(qpos=qpos, ctrl=jnp.asarray(robot.DEFAULT_POSE))
-    return _forward(env_model(mx, world), data)
-
-
-# Jitted so that every program of a process that resets or steps a task reuses one trace of the
-# physics (tracing MJX takes seconds); XLA inlines the call, the program is the same.
-_forward = jax.jit(precise(mjx.forward))
-physics_step = jax.jit(precise(mjx.step))
+    return sim.forward(env_model(mx, world), data)
 
 
 def heading_quat(yaw):
