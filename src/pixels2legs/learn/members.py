@@ -24,6 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
+from pixels2legs import formatting
 from pixels2legs.learn import ars, checkpoints, evaluation, figures, progress, runs
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
@@ -150,13 +151,16 @@ def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):
 def score_program(trainer: Trainer, episodes: int, seed: int):
     """Every member's unperturbed policy on the same ``episodes`` fresh worlds (kept by the
     trainer)."""
-    keys = jax.random.split(jax.random.key(seed), (1, episodes))
+    def build():
+        keys = jax.random.split(jax.random.key(seed), (1, episodes))
 
-    def one(theta, obs):
-        params = jax.tree.map(lambda x: x[None], trainer.unravel(theta))
-        return trainer.hierarchy.run(params, ars.normalizer(obs), keys)
+        def one(theta, obs):
+            params = jax.tree.map(lambda x: x[None], trainer.unravel(theta))
+            return trainer.hierarchy.run(params, ars.normalizer(obs), keys)
 
-    return trainer.program(("score", episodes, seed), lambda: trainer.jit(jax.vmap(one)))[0]
+        return trainer.jit(jax.vmap(one))
+
+    return trainer.program(("score", episodes, seed), build)[0]
 
 
 def member(stacked, i: int):
@@ -196,7 +200,7 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
             save_members(managers, states, trainer.unravel)
         bar.set_postfix_str(f"return {np.mean(stats.mean_return):.3f} (best member "
                             f"{np.max(stats.mean_return):.3f}) "
-                            f"{np.sum(stats.env_steps) / seconds / 1e6:.2f} M steps/s",
+                            f"{formatting.rate(np.sum(stats.env_steps) / seconds)} steps/s",
                             refresh=False)
         bar.update(1)
         if out_of_time:

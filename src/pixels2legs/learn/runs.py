@@ -56,8 +56,7 @@ def resume(run_dir: Path, iterations: int | None) -> Run:
     tree = checkpoints.restore(run_dir)
     checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
     checkpoints.discard_after(run_dir, int(tree["iteration"]))
-    state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps,
-                                          trainer.strategy)
+    state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps, trainer.strategy)
     return Run(config, trainer, state, run_dir)
 
 
