@@ -5,16 +5,31 @@ process, in a CLI subprocess or in a notebook's kernel loads instead of compilin
 notebooks run last for that."""
 
 import os
+import subprocess
+import sys
 import tempfile
 
 if "JAX_COMPILATION_CACHE_DIR" not in os.environ:  # each worker inherits the controller's
     os.environ["JAX_COMPILATION_CACHE_DIR"] = tempfile.mkdtemp(prefix="pixels2legs-xla-")
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
-# The tests' programs are compiled with LLVM's optimizations off, which takes a third less time
-# on a CPU; the programs and code paths are the same, only their machine code is slower.
+# The tests' programs are compiled with LLVM's optimizations and XLA's new CPU fusion emitters
+# off: each takes about a third off a CPU compile (the tiny cliff iteration: 25 s -> 16 s with
+# the emitters off). The programs and code paths are the same, only their machine code differs.
 FAST_COMPILE = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
-if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):
-    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()
+NO_FUSION_EMITTERS = "--xla_cpu_use_fusion_emitters=false"
+
+
+def xla_accepts(flags: str) -> bool:
+    """Whether this jaxlib's XLA starts with ``flags`` (it aborts on a flag it does not know)."""
+    probe = subprocess.run([sys.executable, "-c", "import jax; jax.devices()"],
+                           env={**os.environ, "XLA_FLAGS": flags}, capture_output=True)
+    return probe.returncode == 0
+
+
+if "xla_backend_optimization_level" not in os.environ.get("XLA_FLAGS", ""):  # once: the
+    flags = f"{os.environ.get('XLA_FLAGS', '')} {FAST_COMPILE}".strip()  # workers inherit it
+    with_emitters_off = f"{flags} {NO_FUSION_EMITTERS}"
+    os.environ["XLA_FLAGS"] = with_emitters_off if xla_accepts(with_emitters_off) else flags
 
 import jax  # noqa: E402
 import numpy as np  # noqa: E402

@@ -7,7 +7,7 @@ import json
 import jax
 import numpy as np
 import pytest
-from conftest import TINY
+from conftest import TINY, train_cli
 
 from pixels2legs.apps import evaluate, sweep, train
 from pixels2legs.learn import checkpoints, members, progress, search
@@ -55,9 +55,12 @@ def _column(run_dir, name):
     return [line.split(",")[index] for line in lines[1:]]
 
 
-def test_a_member_trains_like_its_own_run(swept, runs):
-    """runs["cliff"] is train's tiny run of seed 0 at step size and noise 0.02."""
-    np.testing.assert_allclose(theta(member_dir(swept, 0, 0.02)), theta(runs["cliff"]),
+def test_a_member_trains_like_its_own_run(swept, tmp_path):
+    """train's tiny cliff run of seed 0 at step size and noise 0.02. It is the ``runs``
+    fixture's program, often in the session's compilation cache already; training its own
+    keeps this module on one worker, so the sweep fixture is built once."""
+    own = train_cli(tmp_path / "own", "--task", "cliff")
+    np.testing.assert_allclose(theta(member_dir(swept, 0, 0.02)), theta(own),
                                atol=1e-5)
 
 
