@@ -17,7 +17,8 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from pixels2legs.apps import gl, render
+from pixels2legs.apps import render
+from pixels2legs.plots import gl
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
 
 # The CLI runs in a subprocess; JAX warns of every fork once it has started.

@@ -39,12 +39,12 @@ import numpy as np
 from flax import struct
 from PIL import Image, ImageDraw, ImageFont
 
-from pixels2legs.apps import gl
 from pixels2legs.envs import robot, tasks
 from pixels2legs.envs.world import Reason, World
 from pixels2legs.learn import compile_cache, rollout
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
 from pixels2legs.learn.trainer import Trainer
+from pixels2legs.plots import gl
 from pixels2legs.precision import precise
 
 DEFAULT_FPS = 50.0
