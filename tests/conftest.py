@@ -14,15 +14,20 @@ if "JAX_COMPILATION_CACHE_DIR" not in os.environ:  # each worker inherits the co
 os.environ.setdefault("JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS", "1")
 # The tests' programs are compiled with LLVM's optimizations and XLA's new CPU fusion emitters
 # off: each takes about a third off a CPU compile (the tiny cliff iteration: 25 s -> 16 s with
-# the emitters off). The programs and code paths are the same, only their machine code differs.
+# the emitters off). The programs and code paths are the same; their machine code differs, and
+# with it the last bits of some floats, which no test compares across sessions.
 FAST_COMPILE = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
 NO_FUSION_EMITTERS = "--xla_cpu_use_fusion_emitters=false"
 
 
 def xla_accepts(flags: str) -> bool:
     """Whether this jaxlib's XLA starts with ``flags`` (it aborts on a flag it does not know)."""
-    probe = subprocess.run([sys.executable, "-c", "import jax; jax.devices()"],
-                           env={**os.environ, "XLA_FLAGS": flags}, capture_output=True)
+    try:
+        probe = subprocess.run([sys.executable, "-c", "import jax; jax.devices()"],
+                               env={**os.environ, "XLA_FLAGS": flags}, capture_output=True,
+                               timeout=120)
+    except subprocess.TimeoutExpired:
+        return False
     return probe.returncode == 0
 
 
