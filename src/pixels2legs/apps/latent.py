@@ -74,7 +74,7 @@ def _walks(hierarchy, steps: int, commands, params, normalizer, mx, start):
         def step(carry, _):
             data, tg = carry
             ctrl, tg = hierarchy.low_level(params, normalizer, data, tg, command)
-            data = mjx.step(mx, data.replace(ctrl=ctrl))
+            data = sim.physics_step(mx, data.replace(ctrl=ctrl))
             return (data, tg), (robot.trunk_position(data), robot.trunk_yaw(data))
 
         _, (position, yaw) = jax.lax.scan(step, (start, pmtg.init()), length=steps)
