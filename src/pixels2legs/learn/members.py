@@ -127,14 +127,9 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
     common = min(steps[-1] for steps in saved)
-    states = []
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
-        tree = checkpoints.restore(run_dir, common)
-        checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
-        checkpoints.discard_after(run_dir, common)
-        states.append(checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps,
-                                                  trainer.strategy))
+    states = [runs.restored_state(d, trainer, common) for d in run_dirs]
     return Members(configs, run_dirs, trainer, stack(states))
 
 

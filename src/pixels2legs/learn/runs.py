@@ -53,11 +53,17 @@ def resume(run_dir: Path, iterations: int | None) -> Run:
     trainer = trainer_for(config)
     if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
         return Run(config, trainer, fresh_state(config, trainer), run_dir)
-    tree = checkpoints.restore(run_dir)
+    return Run(config, trainer, restored_state(run_dir, trainer), run_dir)
+
+
+def restored_state(run_dir: Path, trainer: Trainer, iteration: int | None = None) -> ars.ARSState:
+    """The state saved at ``iteration`` (default: the last), checked against ``trainer``'s
+    policy; checkpoints after it are discarded, since the run goes on from there."""
+    tree = checkpoints.restore(run_dir, iteration)
     checkpoints.check_params(tree["params"], trainer.template, f"--resume {run_dir}")
     checkpoints.discard_after(run_dir, int(tree["iteration"]))
-    state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps, trainer.strategy)
-    return Run(config, trainer, state, run_dir)
+    return checkpoints.state_from_tree(tree, trainer.ravel, trainer.config.max_steps,
+                                       trainer.strategy)
 
 
 def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
