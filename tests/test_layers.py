@@ -47,8 +47,9 @@ def sources(layer: str) -> dict[str, set[str]]:
 
 @pytest.mark.parametrize("layer", LAYERS)
 def test_a_layer_imports_only_the_layers_below_it(layer):
-    assert sources(layer), f"no modules in {layer}/"
-    assert offences(layer, sources(layer)) == []
+    modules = sources(layer)
+    assert modules, f"no modules in {layer}/"
+    assert offences(layer, modules) == []
 
 
 def test_an_import_that_runs_up_or_between_tools_is_found():
