@@ -52,6 +52,9 @@ CPU_STUDY = ["--directions", "32", "--top", "16", "--episodes", "1", "--max-step
 PROFILE_CONFIGS = {"small": SMALL, "cpu": CPU_STUDY}
 EVAL_EPISODES = {"small": "4", "cpu": "32", "": "256"}
 COMMAND_FILE = "command.txt"  # in each sweep directory: the command that began it
+# each task's bar for "solved", scored on 256 fresh worlds: (the evaluation's key, its least value)
+THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
+              "goal": ("success_rate", 0.6)}
 HIERARCHICAL = "hierarchical (hrl)"  # hrl_vs_flat's label of the hierarchical policy
 
 

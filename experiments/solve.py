@@ -19,14 +19,11 @@ import dataclasses
 import shutil
 import time
 
-from common import SMALL_POPULATION, Experiment, parser
+from common import SMALL_POPULATION, THRESHOLDS, Experiment, parser
 
 from pixels2legs.apps import train
 from pixels2legs.learn import checkpoints, progress, runs
 from pixels2legs.learn.evaluation import Evaluation, EVALUATION_SEED, summarize
-
-THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
-              "goal": ("success_rate", 0.6)}
 
 
 TABLE = "solve.csv"  # the run directory's copy of the task's table, which --resume reads

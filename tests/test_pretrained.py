@@ -2,14 +2,23 @@
 tools take the name where they take a checkpoint. The policies the package ships themselves
 beat an untrained policy on a few fresh worlds."""
 
+import copy
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pixels2legs.apps import evaluate
-from pixels2legs.learn import checkpoints, pretrained
+from pixels2legs.learn import ars, checkpoints, pretrained, runs as run_states
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 from pixels2legs.learn.trainer import TrainConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+import ship  # noqa: E402
+
+SHIPPED_MARGIN = 1.0  # the least lead in mean return of a shipped policy over an untrained one
 
 
 @pytest.fixture
@@ -48,3 +57,36 @@ def test_an_unknown_name_lists_the_shipped_policies(shipped):
     with pytest.raises(ValueError, match="no shipped policy 'nothing'; the package has tiny"):
         pretrained.load("nothing")
     assert not pretrained.is_shipped(shipped) and pretrained.is_shipped("tiny")
+
+
+def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs, tmp_path,
+                                                                             monkeypatch):
+    monkeypatch.setattr(pretrained, "POLICIES_DIR", tmp_path / "policies")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit, match="below the cliff threshold"):
+        ship.main([str(runs["cliff"]), "--name", "tiny", "--episodes", "2"])
+    assert pretrained.names() == []
+    ship.main([str(runs["cliff"]), "--name", "tiny", "--episodes", "2", "--force",
+               "--command", "python -m pixels2legs.train tiny"])
+    record = pretrained.load("tiny").record
+    assert record["command"] == "python -m pixels2legs.train tiny"
+    assert record["iterations"] == 2 and record["training_minutes"] >= 0
+    assert record["evaluation"]["episodes"] == 2 and record["evaluation"]["card"]
+
+
+def untrained_like(trained: Evaluation) -> Evaluation:
+    """The same policy and config at the parameters its training started from."""
+    fresh = run_states.fresh_state(trained.config, trained.trainer)
+    untrained = copy.copy(trained)
+    untrained.params = trained.trainer.unravel(fresh.theta)
+    untrained.normalizer = ars.normalizer(fresh.obs)
+    return untrained
+
+
+@pytest.mark.parametrize("name", pretrained.names())
+def test_each_shipped_policy_beats_an_untrained_one(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    trained = Evaluation(name)
+    scores = [summarize(trained.config.task, policy.run(4, EVALUATION_SEED))["mean_return"]
+              for policy in (trained, untrained_like(trained))]
+    assert scores[0] > scores[1] + SHIPPED_MARGIN, scores

@@ -1,0 +1,67 @@
+"""Ship a trained policy inside the package: score a run's checkpoint on fresh worlds, then write
+it as ``src/pixels2legs/policies/<name>.npz`` and ``.json`` with its record (``pretrained``).
+
+    python experiments/ship.py RUN_DIR[/checkpoints/N] --name cliff --command "python -m ..."
+        [--episodes 256]
+
+The record holds the command that trained it (``--command``; default: the run's own
+``command.txt`` or ``python -m pixels2legs.train --config RUN/config.json``), the card and
+library versions of its training (the run's ``summary.json``), its iterations and training
+minutes (the sum of ``progress.csv``'s iteration seconds, compilations apart) and the
+evaluation of this call on ``--episodes`` fresh worlds (``EVALUATION_SEED``), with the card and
+date it ran on. It refuses a policy that does not meet its task's threshold unless ``--force``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from common import THRESHOLDS, machine
+
+from pixels2legs.learn import checkpoints, compile_cache, pretrained, progress
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
+
+
+def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
+    """How the run was trained: command, card, versions, iterations and minutes."""
+    rows = [r for r in progress.read_rows(run_dir / progress.CSV_FILE)
+            if int(r["iteration"]) <= iteration]
+    summary_path = run_dir / progress.SUMMARY_FILE
+    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
+    own = run_dir / "command.txt"
+    default = (own.read_text().strip() if own.is_file()
+               else f"python -m pixels2legs.train --config {run_dir / 'config.json'}")
+    return {"command": command or default, "card": summary.get("device"),
+            "versions": summary.get("versions"), "iterations": iteration,
+            "training_minutes": round(sum(float(r["seconds"]) for r in rows) / 60.0, 2)}
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
+    p.add_argument("--name", required=True, help="the shipped policy's name, e.g. cliff")
+    p.add_argument("--command", default=None, help="the command that trained it")
+    p.add_argument("--episodes", type=int, default=256)
+    p.add_argument("--force", action="store_true", help="ship it below its task's threshold")
+    args = p.parse_args(argv)
+    compile_cache.enable()
+    evaluation = Evaluation(args.checkpoint)
+    task = evaluation.config.task
+    result = summarize(task, evaluation.run(args.episodes, EVALUATION_SEED))
+    key, goal = THRESHOLDS[task]
+    print(f"{task}: {key} {result[key]:.3f} on {args.episodes} fresh worlds (threshold {goal})")
+    if result[key] < goal and not args.force:
+        sys.exit(f"ship: {args.checkpoint} is below the {task} threshold ({key} {result[key]:.3f} "
+                 f"< {goal}); train it longer, or pass --force to ship it anyway")
+    run_dir, _ = checkpoints.run_dir_of(args.checkpoint)
+    record = {**training_record(run_dir, evaluation.iteration, args.command),
+              "evaluation": {**result, "seed": EVALUATION_SEED, **machine()}}
+    path = pretrained.export(args.checkpoint, args.name, record)
+    print(f"shipped {args.name}: {path}")
+
+
+if __name__ == "__main__":
+    main()
