@@ -9,7 +9,11 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+from pixels2legs.learn import progress
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
+import best_member  # noqa: E402
 import common  # noqa: E402
 import hl_period  # noqa: E402
 
@@ -123,3 +127,17 @@ def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkey
     assert trained == ["goal-variable", "goal-1", "goal-variable"]
     assert subset["variable"]["eval_return"] == len("goal-variable")
     assert (experiment.results / "goal-1-variable-variable-results.csv").exists()
+
+
+def test_best_member_ranks_a_sweeps_members_by_their_last_training_returns(tmp_path):
+    for name, returns in {"low": [5.0, 1.0], "high": [0.0, 2.0], "empty": []}.items():
+        run_dir = tmp_path / "members" / name
+        run_dir.mkdir(parents=True)
+        if returns:
+            progress.write_rows(run_dir / progress.CSV_FILE,
+                                [{"iteration": i + 1, "mean_return": r}
+                                 for i, r in enumerate(returns)], ["iteration", "mean_return"])
+    ranked = best_member.members(tmp_path)
+    assert [(member.name, iteration) for _, member, iteration in ranked] == [
+        ("low", "2"), ("high", "2")]
+    assert ranked[0][0] == pytest.approx(3.0)

@@ -1,0 +1,26 @@
+"""Print a sweep's members, best first by the mean training return of their last five
+iterations: run directory, last iteration, that return.
+
+    python experiments/gpu/best_member.py SWEEP_DIR
+"""
+
+import csv
+import sys
+from pathlib import Path
+
+
+def members(sweep_dir: Path) -> list[tuple[float, Path, str]]:
+    rows = []
+    for member in sorted((sweep_dir / "members").glob("*")):
+        path = member / "progress.csv"
+        log = list(csv.DictReader(path.open())) if path.is_file() else []
+        if log:
+            tail = log[-5:]
+            mean = sum(float(r["mean_return"]) for r in tail) / len(tail)
+            rows.append((mean, member, log[-1]["iteration"]))
+    return sorted(rows, key=lambda row: -row[0])
+
+
+if __name__ == "__main__":
+    for mean, member, iteration in members(Path(sys.argv[1])):
+        print(f"{member}\t{iteration}\t{mean:.3f}")
