@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pixels2legs.apps import evaluate
-from pixels2legs.learn import ars, checkpoints, pretrained, runs as run_states
+from pixels2legs.learn import ars, checkpoints, pretrained
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 from pixels2legs.learn.trainer import TrainConfig
 
@@ -75,8 +75,9 @@ def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs
 
 
 def untrained_like(trained: Evaluation) -> Evaluation:
-    """The same policy and config at the parameters its training started from."""
-    fresh = run_states.fresh_state(trained.config, trained.trainer)
+    """The same policy and config at a fresh policy's parameters and statistics (those of its
+    seed, without any LL it may have been given)."""
+    fresh = trained.trainer.initial_state(trained.config.seed)
     untrained = copy.copy(trained)
     untrained.params = trained.trainer.unravel(fresh.theta)
     untrained.normalizer = ars.normalizer(fresh.obs)
