@@ -19,7 +19,7 @@ import json
 import sys
 from pathlib import Path
 
-from common import THRESHOLDS, machine
+from common import COMMAND_FILE, THRESHOLDS, machine
 
 from pixels2legs.learn import checkpoints, compile_cache, pretrained, progress
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
@@ -31,9 +31,9 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
             if int(r["iteration"]) <= iteration]
     summary_path = run_dir / progress.SUMMARY_FILE
     summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
-    own = run_dir / "command.txt"
-    default = (own.read_text().strip() if own.is_file()
-               else f"python -m pixels2legs.train --config {run_dir / 'config.json'}")
+    own = run_dir / COMMAND_FILE
+    default = (own.read_text().strip() if own.is_file() else
+               f"python -m pixels2legs.train --config {run_dir / checkpoints.CONFIG_FILE}")
     return {"command": command or default, "card": summary.get("device"),
             "versions": summary.get("versions"), "iterations": iteration,
             "training_minutes": round(sum(float(r["seconds"]) for r in rows) / 60.0, 2)}
@@ -56,8 +56,7 @@ def main(argv=None) -> None:
     if result[key] < goal and not args.force:
         sys.exit(f"ship: {args.checkpoint} is below the {task} threshold ({key} {result[key]:.3f} "
                  f"< {goal}); train it longer, or pass --force to ship it anyway")
-    run_dir, _ = checkpoints.run_dir_of(args.checkpoint)
-    record = {**training_record(run_dir, evaluation.iteration, args.command),
+    record = {**training_record(evaluation.run_dir, evaluation.iteration, args.command),
               "evaluation": {**result, "seed": EVALUATION_SEED, **machine()}}
     path = pretrained.export(args.checkpoint, args.name, record)
     print(f"shipped {args.name}: {path}")

@@ -4,16 +4,16 @@ iterations: run directory, last iteration, that return.
     python experiments/gpu/best_member.py SWEEP_DIR
 """
 
-import csv
 import sys
 from pathlib import Path
+
+from pixels2legs.learn import progress
 
 
 def members(sweep_dir: Path) -> list[tuple[float, Path, str]]:
     rows = []
     for member in sorted((sweep_dir / "members").glob("*")):
-        path = member / "progress.csv"
-        log = list(csv.DictReader(path.open())) if path.is_file() else []
+        log = progress.read_rows(member / progress.CSV_FILE)
         if log:
             tail = log[-5:]
             mean = sum(float(r["mean_return"]) for r in tail) / len(tail)

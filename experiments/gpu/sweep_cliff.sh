@@ -12,7 +12,7 @@ else
     --eval-episodes 256 --out $S --minutes $M --quiet 2>&1 | quiet | tee $OUT/sweep.log
 fi
 python3 experiments/gpu/best_member.py $S | tee $OUT/best.txt
-R=$(tail -1 $(ls -d $S/members/*/ | head -1)progress.csv | cut -d, -f1)
+R=$(head -1 $OUT/best.txt | cut -f2)  # every member is at the same iteration
 echo "scoring at iteration $R"
 timeout 150 python3 -m pixels2legs.sweep --resume $S --iterations $R --quiet 2>&1 | quiet | tail -20 | tee $OUT/score.log
 cp $S/results.md $S/results.csv $S/untrained.csv $S/sweep.png $OUT/ 2>/dev/null
