@@ -60,3 +60,24 @@ def test_an_import_that_runs_up_or_between_tools_is_found():
     assert offences("bench", {"parts": {"pixels2legs.plots.worlds"}}) == [
         "parts -> pixels2legs.plots.worlds"]
     assert offences("learn", {"trainer": {"pixels2legs.envs.tasks", "pixels2legs.precision"}}) == []
+
+
+def shim_offences(modules: dict[str, set[str]]) -> list[str]:
+    """'module -> import' for a top-level module that imports a layer, unless it is the
+    ``python -m`` shim of the tool of its own name (which may also choose the GL backend)."""
+    found = []
+    for module, names in modules.items():
+        allowed = {f"pixels2legs.apps.{module}", f"pixels2legs.apps.{module}.main"}
+        allowed |= {"pixels2legs.plots.gl", "pixels2legs.plots"} if module == "render" else set()
+        found += [f"{module} -> {n}" for n in sorted(names) if layer_of(n) and n not in allowed]
+    return found
+
+
+def test_a_top_level_module_is_a_base_module_or_the_shim_of_its_own_tool():
+    modules = sources("")
+    assert {"train", "formatting", "precision"} <= set(modules)
+    assert shim_offences(modules) == []
+    assert shim_offences({"train": {"pixels2legs.apps.evaluate"}}) == [
+        "train -> pixels2legs.apps.evaluate"]
+    assert shim_offences({"formatting": {"pixels2legs.learn.ars"}}) == [
+        "formatting -> pixels2legs.learn.ars"]
