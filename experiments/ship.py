@@ -48,7 +48,10 @@ def main(argv=None) -> None:
     p.add_argument("--force", action="store_true", help="ship it below its task's threshold")
     args = p.parse_args(argv)
     compile_cache.enable()
-    evaluation = Evaluation(args.checkpoint)
+    try:
+        evaluation = Evaluation(args.checkpoint)
+    except ValueError as error:
+        sys.exit(f"ship: error: {error}")
     task = evaluation.config.task
     result = summarize(task, evaluation.run(args.episodes, EVALUATION_SEED))
     key, goal = THRESHOLDS[task]

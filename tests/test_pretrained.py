@@ -63,6 +63,8 @@ def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs
                                                                              monkeypatch):
     monkeypatch.setattr(pretrained, "POLICIES_DIR", tmp_path / "policies")
     monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit, match="^ship: error: .*nowhere does not exist"):
+        ship.main([str(tmp_path / "nowhere"), "--name", "tiny"])
     with pytest.raises(SystemExit, match="below the cliff threshold"):
         ship.main([str(runs["cliff"]), "--name", "tiny", "--episodes", "2"])
     assert pretrained.names() == []
