@@ -2,7 +2,10 @@
 # cache and run directories under experiments/work/ (carry it between calls), and, when $OUT is
 # set, a tarball of both written into $OUT every 30 s and at exit, so a killed call keeps its
 # checkpoints.
-if [ -f .whl/prelude.sh ]; then source .whl/prelude.sh || exit 1; fi
+# (skipped where the call has sourced it already: its packages are then on PYTHONPATH)
+if [ -f .whl/prelude.sh ] && [[ ":$PYTHONPATH:" != *":/tmp/site:"* ]]; then
+  source .whl/prelude.sh || exit 1
+fi
 export PIXELS2LEGS_COMPILE_CACHE=$PWD/experiments/work/xla-cache
 mkdir -p "$PIXELS2LEGS_COMPILE_CACHE" experiments/work/runs
 OUT=${OUT:-experiments/work/out}
