@@ -16,6 +16,7 @@ sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import best_member  # noqa: E402
 import common  # noqa: E402
 import hl_period  # noqa: E402
+import solve_curve  # noqa: E402
 
 
 @pytest.fixture
@@ -141,3 +142,18 @@ def test_best_member_ranks_a_sweeps_members_by_their_last_training_returns(tmp_p
     assert [(member.name, iteration) for _, member, iteration in ranked] == [
         ("low", "2"), ("high", "2")]
     assert ranked[0][0] == pytest.approx(3.0)
+
+
+def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
+    rows = [{"iteration": i, "seconds": 30.0, "mean_return": 0.5 * i, "env_steps": 10 * i}
+            for i in (1, 2, 3, 4)]
+    progress.write_rows(tmp_path / progress.CSV_FILE, rows, list(rows[0]))
+    (tmp_path / "config.json").write_text(json.dumps({"task": "cliff"}))
+    shipped = {"iteration": 4, "record": {"evaluation": {"mean_return": 8.5, "episodes": 256}}}
+    (tmp_path / "cliff.json").write_text(json.dumps(shipped))
+    assert solve_curve.minutes_by_iteration(progress.read_rows(tmp_path / progress.CSV_FILE)) \
+        == {1: 0.5, 2: 1.0, 3: 1.5, 4: 2.0}
+    assert solve_curve.evaluation_point(tmp_path / "cliff.json", "mean_return") == (4, 8.5, 256)
+    solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
+                      str(tmp_path / "curve.png")])
+    assert (tmp_path / "curve.png").stat().st_size > 0

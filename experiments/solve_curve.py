@@ -1,0 +1,69 @@
+"""The learning curve of one solving run: the population's mean return against training minutes,
+the evaluations of its checkpoints on fresh worlds as dots, and the task's threshold.
+
+    python experiments/solve_curve.py RUN_DIR_OR_PROGRESS_CSV EVALUATION.json ... --out curve.png
+
+Each EVALUATION.json is what ``python -m pixels2legs.evaluate`` writes (or a shipped policy's
+``.json``, whose record holds one); its ``iteration`` places it on the curve.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from common import THRESHOLDS, plt
+
+from pixels2legs.learn import progress
+
+
+def minutes_by_iteration(rows: list[dict]) -> dict[int, float]:
+    """Training minutes (the iterations' own seconds, summed) at the end of each iteration."""
+    total, out = 0.0, {}
+    for row in rows:
+        total += float(row["seconds"])
+        out[int(row["iteration"])] = total / 60.0
+    return out
+
+
+def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
+    """(iteration, the threshold's key, episodes) of an evaluation or a shipped policy's file."""
+    data = json.loads(path.read_text())
+    result = data["record"]["evaluation"] if "record" in data else data
+    return int(data["iteration"]), float(result[key]), int(result["episodes"])
+
+
+def draw(rows: list[dict], evaluations: list[Path], task: str, out: Path) -> None:
+    key, goal = THRESHOLDS[task]
+    minutes = minutes_by_iteration(rows)
+    fig, axis = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    axis.plot(list(minutes.values()), [float(r["mean_return"]) for r in rows],
+              label="population's mean return (training)")
+    for path in evaluations:
+        iteration, value, episodes = evaluation_point(path, key)
+        axis.plot(minutes[iteration], value, "o", color="tab:red")
+        axis.annotate(f"it {iteration}: {value:.2f} ({episodes} worlds)",
+                      (minutes[iteration], value), textcoords="offset points", xytext=(-150, 6))
+    axis.axhline(goal, color="tab:gray", ls="--", label=f"threshold: {key} {goal}")
+    axis.set(xlabel="training minutes", ylabel=key, title=f"{task}: learning curve")
+    axis.grid(alpha=0.3)
+    axis.legend(loc="upper left")
+    fig.savefig(out, dpi=90)
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("run", type=Path, help="a run directory or its progress.csv")
+    p.add_argument("evaluations", type=Path, nargs="*")
+    p.add_argument("--task", default=None, help="default: the run's config.json")
+    p.add_argument("--out", type=Path, required=True)
+    args = p.parse_args(argv)
+    csv_path = args.run / progress.CSV_FILE if args.run.is_dir() else args.run
+    config = json.loads((csv_path.parent / "config.json").read_text())
+    draw(progress.read_rows(csv_path), args.evaluations, args.task or config["task"], args.out)
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
