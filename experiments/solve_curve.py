@@ -1,7 +1,7 @@
 """The learning curve of one solving run: the population's mean return against training minutes,
 the evaluations of its checkpoints on fresh worlds as dots, and the task's threshold.
 
-    python experiments/solve_curve.py RUN_DIR_OR_PROGRESS_CSV EVALUATION.json ... --out curve.png
+    python experiments/solve_curve.py RUN_DIR EVALUATION.json ... --out curve.png
 
 Each EVALUATION.json is what ``python -m pixels2legs.evaluate`` writes (or a shipped policy's
 ``.json``, whose record holds one); its ``iteration`` places it on the curve.
@@ -15,16 +15,13 @@ from pathlib import Path
 
 from common import THRESHOLDS, plt
 
-from pixels2legs.learn import progress
+from pixels2legs.learn import checkpoints, figures
 
 
-def minutes_by_iteration(rows: list[dict]) -> dict[int, float]:
+def minutes_by_iteration(run_dir: Path) -> dict[int, float]:
     """Training minutes (the iterations' own seconds, summed) at the end of each iteration."""
-    total, out = 0.0, {}
-    for row in rows:
-        total += float(row["seconds"])
-        out[int(row["iteration"])] = total / 60.0
-    return out
+    seconds, iterations = figures.curve(run_dir, x="seconds", y="iteration")
+    return {int(i): float(s) / 60.0 for i, s in zip(iterations, seconds)}
 
 
 def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
@@ -34,12 +31,12 @@ def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
     return int(data["iteration"]), float(result[key]), int(result["episodes"])
 
 
-def draw(rows: list[dict], evaluations: list[Path], task: str, out: Path) -> None:
+def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path) -> None:
     key, goal = THRESHOLDS[task]
-    minutes = minutes_by_iteration(rows)
+    minutes = minutes_by_iteration(run_dir)
+    seconds, returns = figures.curve(run_dir, x="seconds")
     fig, axis = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    axis.plot(list(minutes.values()), [float(r["mean_return"]) for r in rows],
-              label="population's mean return (training)")
+    axis.plot(seconds / 60.0, returns, label="population's mean return (training)")
     for path in evaluations:
         iteration, value, episodes = evaluation_point(path, key)
         axis.plot(minutes[iteration], value, "o", color="tab:red")
@@ -54,14 +51,13 @@ def draw(rows: list[dict], evaluations: list[Path], task: str, out: Path) -> Non
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("run", type=Path, help="a run directory or its progress.csv")
+    p.add_argument("run", type=Path, help="a run directory (its progress.csv and config.json)")
     p.add_argument("evaluations", type=Path, nargs="*")
     p.add_argument("--task", default=None, help="default: the run's config.json")
     p.add_argument("--out", type=Path, required=True)
     args = p.parse_args(argv)
-    csv_path = args.run / progress.CSV_FILE if args.run.is_dir() else args.run
-    config = json.loads((csv_path.parent / "config.json").read_text())
-    draw(progress.read_rows(csv_path), args.evaluations, args.task or config["task"], args.out)
+    task = args.task or checkpoints.load_config_dict(args.run)["task"]
+    draw(args.run, args.evaluations, task, args.out)
     print(f"wrote {args.out}")
 
 
