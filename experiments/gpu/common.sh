@@ -18,3 +18,20 @@ snapshot() {
 finish() { kill $SNAP 2>/dev/null; snapshot; }
 trap finish EXIT
 quiet() { grep -v -i -E 'warp|^\s*$|it/s\]$'; }
+# sweep_and_score DIR TAG MINUTES TRAIN_S SCORE_S [SWEEP ARGS...]: begin the sweep DIR with those
+# args, or resume it, for MINUTES of training within TRAIN_S seconds; then score every member at
+# the iteration they reached within SCORE_S. Logs and tables go into $OUT, their names ending TAG.
+sweep_and_score() {
+  local dir=$1 tag=$2 minutes=$3 train_s=$4 score_s=$5 reached f; shift 5
+  local start=(--resume "$dir"); [ -f "$dir/sweep.json" ] || start=("$@" --out "$dir")
+  timeout "$train_s" python3 -m pixels2legs.sweep "${start[@]}" --iterations 400 \
+    --minutes "$minutes" --quiet 2>&1 | quiet | tee "$OUT/sweep$tag.log"
+  python3 experiments/gpu/best_member.py "$dir" | tee "$OUT/best$tag.txt"
+  reached=$(head -1 "$OUT/best$tag.txt" | cut -f2)  # every member is at the same iteration
+  echo "scoring at iteration $reached"
+  timeout "$score_s" python3 -m pixels2legs.sweep --resume "$dir" --iterations "$reached" --quiet \
+    2>&1 | quiet | tail -20 | tee "$OUT/score$tag.log"
+  for f in results.md results.csv untrained.csv sweep.png; do
+    [ ! -f "$dir/$f" ] || cp "$dir/$f" "$OUT/${f%.*}$tag.${f##*.}"
+  done
+}
