@@ -321,6 +321,7 @@ INVALID_TRAIN = [
     (["--minutes", "0"], "--minutes 0.0 must be a positive number"),
     (["--seed", "-1"], "--seed -1 must be zero or positive"),
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
+    (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
     (["--ll-from", "nowhere"], "nowhere does not exist"),
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),

@@ -149,6 +149,25 @@ def test_a_robot_at_the_goal_ends_with_success():
     assert np.all(np.asarray(reason)[:, 0] == Reason.GOAL)
 
 
+def test_the_robot_frame_puts_the_goal_ahead_or_to_the_side_as_the_robot_faces():
+    c = _compiled("goal")
+    robot_frame = tasks.make("goal", max_steps=STEPS, task_frame="robot")
+    goal = np.asarray(c.states.world.goal)
+    start = goal - 2.0 * goal / np.linalg.norm(goal, axis=-1, keepdims=True)  # 2 m short of it
+    facing = np.arctan2(goal[:, 1], goal[:, 0])
+    for turn, expected in ((0.0, [2.0, 0.0, 1.0, 0.0]), (math.pi / 2, [0.0, -2.0, 0.0, -1.0])):
+        yaw = facing + turn
+        qpos = np.asarray(placed(c, start)).copy()
+        qpos[:, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=-1)
+        states = c.teleport(c.states, jnp.asarray(qpos))
+        for i in range(BATCH):
+            one = jax.tree.map(lambda x: x[i], states)
+            seen = robot_frame.task_observation(one.data, one.world)
+            np.testing.assert_allclose(seen, expected, atol=1e-4)
+    with pytest.raises(ValueError, match="task frame 'robots' is not one of world, robot"):
+        tasks.make("maze", task_frame="robots")
+
+
 def test_maze_layouts_keep_the_documented_spacing_and_clearances():
     c = _compiled("maze")
     config = c.task.config

@@ -16,7 +16,12 @@ Goal finding: the goal is one of the corners (``goal_inset`` m in from the walls
 episode; reward w f(|x(t-1) - g| - |x(t) - g|) + (1 - w) f(|x(t)| - |x(t-1)|) with
 w = |x(t)| / |g| clipped to [0, 1] (past |g| the paper's formula would make the traversal term
 negative). The episode ends with success within ``goal_radius`` m of the goal.
-HL task input: (x, y, cos yaw, sin yaw) relative to the origin (traversal) or the goal.
+HL task input (``task_frame``): "world", the default, is (x, y, cos yaw, sin yaw) with x, y the
+robot's position relative to the origin (traversal) or the goal, in world axes. "robot" (an
+option, not the paper's reading) gives the target as the robot sees it: how far it lies ahead and
+to the left, and the cos and sin of its bearing. The HL's last layer is linear in its task input,
+so only the robot frame lets it turn towards a goal in any corner: in world axes the bearing is
+a product of position and heading.
 """
 
 from __future__ import annotations
@@ -34,6 +39,9 @@ from pixels2legs.envs import camera, robot, task, world
 from pixels2legs.envs.world import Reason, World
 
 
+TASK_FRAMES = ("world", "robot")
+
+
 @dataclasses.dataclass(frozen=True)
 class MazeConfig:
     arena: float = 13.0  # m, inside of the walls
@@ -49,8 +57,12 @@ class MazeConfig:
     footprint: tuple[float, float] = (0.34, 0.2)  # half length, half width of the robot (m)
     max_steps: int = world.MAX_STEPS
     camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=0.0)
+    task_frame: str = "world"  # axes of the HL's task input: "world" or "robot"
 
     def __post_init__(self):
+        if self.task_frame not in TASK_FRAMES:
+            raise ValueError(f"task frame {self.task_frame!r} is not one of "
+                             f"{', '.join(TASK_FRAMES)}")
         area = (self.arena - self.pillar_size) ** 2
         packed = self.num_pillars * math.pi * (self.min_spacing / 2) ** 2
         if packed > 0.4 * area:  # dart throwing stalls near a packing fraction of 0.55
@@ -132,6 +144,16 @@ def footprint_hits_box(centre, yaw, half_extents, box_centre, box_half):
     return jnp.all(gap <= footprint_radius(yaw, half_extents, axes) + box_radius)
 
 
+def target_in_robot_frame(offset, yaw):
+    """(ahead, left, cos bearing, sin bearing) of a target ``offset`` (world axes) away from a
+    robot facing ``yaw``; the bearing's cos and sin are zero where the target is reached."""
+    c, s = jnp.cos(yaw), jnp.sin(yaw)
+    ahead_left = jnp.stack([c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]])
+    distance = jnp.linalg.norm(ahead_left)
+    bearing = ahead_left / jnp.maximum(distance, 1e-6)
+    return jnp.concatenate([ahead_left, bearing])
+
+
 class Maze(task.Task):
     name = "maze"
     task_obs_dim = 4
@@ -157,6 +179,8 @@ class Maze(task.Task):
     def task_observation(self, data, w):
         yaw = robot.trunk_yaw(data)
         relative = robot.trunk_xy(data) - self.origin(w)
+        if self.config.task_frame == "robot":
+            return target_in_robot_frame(-relative, yaw)
         return jnp.concatenate([relative, jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])])
 
     def collided(self, data, w) -> jax.Array:

@@ -11,7 +11,7 @@ import dataclasses
 import json
 from typing import Any, Callable
 
-from pixels2legs.envs import tasks
+from pixels2legs.envs import maze, tasks
 from pixels2legs.learn import optimizers, policy, presets, rollout
 from pixels2legs.learn.trainer import TrainConfig
 
@@ -79,6 +79,9 @@ def flags() -> list[Flag]:
         F("--checkpoint-every", ("checkpoint_every",), dict(type=int)),
         F("--ll-from", ("ll_from",), dict(metavar="CHECKPOINT", help="load this run's (or "
                                           "checkpoint's) LL and freeze it"), _optional_str),
+        F("--task-frame", ("task_frame",),
+          dict(choices=maze.TASK_FRAMES, help="axes of the HL's task input (maze tasks): "
+               "world, the paper's reading, or robot (the target ahead and to the left)")),
         F("--finetune-ll", ("finetune_ll",),
           dict(action="store_true", help="train the loaded LL too")),
     ]

@@ -43,11 +43,15 @@ class TrainConfig:
     checkpoint_every: int = 10
     ll_from: str | None = None  # checkpoint whose LL is loaded
     finetune_ll: bool = False  # train the loaded LL instead of freezing it
+    task_frame: str = "world"  # axes of the HL's task input, where the task has one
 
     def __post_init__(self):
         if self.task not in tasks.names():
             raise ValueError(f"unknown task {self.task!r}; choose one of "
                              f"{', '.join(tasks.names())}")
+        if self.task_frame != "world" and not _has_task_frame(self.task):
+            raise ValueError(f"--task-frame {self.task_frame}: the {self.task} task has no "
+                             "task input to turn; leave --task-frame out")
         if not self.policy.hierarchical and self.schedule.hl_period == "variable":
             object.__setattr__(self, "schedule", rollout.Schedule(hl_period=1))  # its default
         for name, value, least in (("max steps", self.max_steps, 1),
@@ -62,7 +66,8 @@ class TrainConfig:
     @property
     def program(self) -> tuple:
         """The parts of the config that shape the compiled program."""
-        return (self.task, self.policy, self.schedule, self.ars, self.max_steps, self.curriculum)
+        return (self.task, self.policy, self.schedule, self.ars, self.max_steps, self.curriculum,
+                self.task_frame)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -91,11 +96,18 @@ class IterationLog:
     horizon: jax.Array  # LL steps at which the episodes were cut (the curriculum's)
 
 
-def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int) -> tasks.Task:
-    """The task with its episode length and the camera resolution the policy reads."""
+def _has_task_frame(name: str) -> bool:
+    return hasattr(tasks.default_config(name), "task_frame")
+
+
+def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int,
+              task_frame: str = "world") -> tasks.Task:
+    """The task with its episode length, the camera resolution the policy reads and, where it
+    has a task input, that input's frame."""
     cam = dataclasses.replace(tasks.default_config(name).camera,
                               resolution=policy_config.resolution)
-    return tasks.make(name, max_steps=max_steps, camera=cam)
+    frame = {"task_frame": task_frame} if _has_task_frame(name) else {}
+    return tasks.make(name, max_steps=max_steps, camera=cam, **frame)
 
 
 class Trainer:
@@ -110,7 +122,7 @@ class Trainer:
                  devices: int | None = None, xla: str = xla_options.DEFAULT):
         self.config = config
         self.compiler_options = xla_options.compiler_options(xla)
-        self.task = make_task(config.task, config.policy, config.max_steps)
+        self.task = make_task(config.task, config.policy, config.max_steps, config.task_frame)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.strategy = optimizers.make(config.ars)
