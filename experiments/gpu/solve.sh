@@ -1,10 +1,11 @@
 # The solving config (32 directions, top 16, one episode each, step size and noise 0.02; whole
 # episodes) on TASKS (default goal), seeds 0 to 2 in one program per task, MINUTES each (default
 # 5 for one task); resumed by the next call; then every member scored on 256 fresh worlds.
-# env: TASKS, MINUTES, TRAIN_S and SCORE_S (the seconds allowed to training and scoring)
+# env: TASKS, MINUTES, TRAIN_S and SCORE_S (the seconds allowed to training and scoring), EXTRA
+# (more sweep flags, e.g. "--task-frame robot") and SUFFIX (added to the run directory's name)
 source experiments/gpu/common.sh
 for T in ${TASKS:-goal}; do
-  sweep_and_score experiments/work/runs/solve-$T "-$T" "${MINUTES:-5}" "${TRAIN_S:-400}" "${SCORE_S:-120}" \
+  sweep_and_score experiments/work/runs/solve-$T$SUFFIX "-$T$SUFFIX" "${MINUTES:-5}" "${TRAIN_S:-400}" "${SCORE_S:-120}" \
     --task $T --seeds 0 1 2 --directions 32 --top 16 --episodes 1 --step-size 0.02 \
-    --noise 0.02 --checkpoint-every 5 --eval-episodes 256
+    --noise 0.02 --checkpoint-every 5 --eval-episodes 256 $EXTRA
 done
