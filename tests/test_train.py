@@ -344,6 +344,13 @@ def test_resume_refuses_options_that_would_change_the_run(runs):
     assert "drop --noise, --task (only --iterations and --minutes may change)" in message
 
 
+def test_every_field_that_shapes_the_program_reaches_the_trainer():
+    changed = trainer.TrainConfig(task="goal", task_frame="robot", max_steps=30, seed=5)
+    built = trainer.trainer_for(changed)
+    assert built.task.config.task_frame == "robot" and built.task.max_steps == 30
+    assert built.config.program == changed.program and built.config.seed == 0
+
+
 def test_more_devices_than_jax_sees_are_refused_in_one_line():
     message = error_of(bench.main, ["devices", "--device-counts", "1", "4"])
     assert f"JAX sees {jax.device_count()} device(s)" in message

@@ -63,11 +63,18 @@ class TrainConfig:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
         optimizers.check(self.ars.optimizer)
 
+    PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
+                      "task_frame")  # the parts of a config that shape the compiled program
+
     @property
     def program(self) -> tuple:
         """The parts of the config that shape the compiled program."""
-        return (self.task, self.policy, self.schedule, self.ars, self.max_steps, self.curriculum,
-                self.task_frame)
+        return tuple(getattr(self, name) for name in self.PROGRAM_FIELDS)
+
+    @property
+    def program_config(self) -> TrainConfig:
+        """This config with every field that does not shape the program at its default."""
+        return TrainConfig(**dict(zip(self.PROGRAM_FIELDS, self.program)))
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -255,10 +262,7 @@ class Trainers:
 
     @staticmethod
     def _build(config: TrainConfig, devices: int | None, xla: str) -> Trainer:
-        shape = TrainConfig(task=config.task, policy=config.policy, schedule=config.schedule,
-                            ars=config.ars, max_steps=config.max_steps,
-                            curriculum=config.curriculum)
-        return Trainer(shape, devices=devices, xla=xla)
+        return Trainer(config.program_config, devices=devices, xla=xla)
 
     def clear(self) -> None:
         self._held.clear()
