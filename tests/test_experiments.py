@@ -16,6 +16,7 @@ sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import best_member  # noqa: E402
 import common  # noqa: E402
 import hl_period  # noqa: E402
+import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
 
 
@@ -156,3 +157,14 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
                       str(tmp_path / "curve.png")])
     assert (tmp_path / "curve.png").stat().st_size > 0
+
+
+def test_the_oracle_turns_towards_free_space_and_towards_the_goal():
+    import jax.numpy as jnp
+    wall_right = jnp.ones((16, 16)).at[:8, 8:].set(0.2)  # near on the right, above the horizon
+    assert float(oracle_hl.steering(wall_right, 0.4, 4.0, 0.0)[1]) == pytest.approx(1.0)
+    assert float(oracle_hl.steering(jnp.ones((16, 16)), 0.4, 4.0, 0.0)[1]) == pytest.approx(0.4)
+    assert float(oracle_hl.steering(wall_right[:, ::-1], 0.4, 1.0, 0.0)[1]) == pytest.approx(-0.4)
+    # robot at (1, 0) facing +x, target at the origin: behind it; facing +y: to its left
+    assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 1.0, 0.0]))) == pytest.approx(0.0)
+    assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 0.0, 1.0]))) == pytest.approx(1.0)

@@ -1,0 +1,83 @@
+"""Can the maze be walked with a given LL? A hand-written HL answers it: it steers towards the
+side of the depth image with more free space, and the checkpoint's LL walks.
+
+    python experiments/oracle_hl.py RUN/checkpoints/N --gain 4 --episodes 32
+    python experiments/oracle_hl.py RUN/checkpoints/N --task goal --goal-gain 1
+
+The rule: free space on each side is the mean normalized depth of the image's left and right
+halves in the rows above the horizon (pillars and walls; the floor lies below it). The command
+is ``(forward, straight + gain * (left - right) + goal_gain * sin(bearing))`` clipped to
+[-1, 1], held for 50 LL steps; the bearing is the goal's (the origin's in maze traversal) from
+the robot's heading, computed from the task input's raw world-frame values.
+A high return means the design (LL, camera, HL rate, footprint) allows avoidance and ARS has
+not found it; a low one means the design stops it. Prints the mean return and how episodes end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import jax.numpy as jnp
+
+from pixels2legs.learn import policy
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
+
+
+def steering(image, straight: float, gain: float, forward: float):
+    """The command of the free-space rule for one normalized depth image (rows x cols)."""
+    rows, cols = image.shape
+    upper = image[: rows // 2]
+    left, right = jnp.mean(upper[:, : cols // 2]), jnp.mean(upper[:, cols // 2:])
+    turn = jnp.clip(straight + gain * (left - right), -1.0, 1.0)
+    return jnp.array([forward, turn])
+
+
+def bearing_sin(task_obs):
+    """sin of the target's bearing from the robot's heading, from the world-frame task input
+    (robot minus target, cos yaw, sin yaw)."""
+    offset = -task_obs[:2]
+    return (task_obs[2] * offset[1] - task_obs[3] * offset[0]) / (
+        jnp.linalg.norm(offset) + 1e-6)
+
+
+def with_oracle(evaluation: Evaluation, straight: float, gain: float, forward: float,
+                goal_gain: float = 0.0):
+    """``evaluation`` whose HL is the free-space rule (shortest duration)."""
+    hierarchy = evaluation.trainer.hierarchy
+
+    def think(params, norm, walker):
+        command = steering(hierarchy.task.depth(walker.env), straight, gain, forward)
+        turn = command[1] + goal_gain * bearing_sin(walker.env.task_obs)
+        command = command.at[1].set(jnp.clip(turn, -1.0, 1.0))
+        return policy.HighOutput(command, jnp.float32(-1.0))
+
+    hierarchy.think = think
+    return evaluation
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", help="a maze or goal checkpoint with a 2-D latent")
+    parser.add_argument("--gain", type=float, default=4.0)
+    parser.add_argument("--straight", type=float, default=0.4,
+                        help="the turn command that walks straight")
+    parser.add_argument("--forward", type=float, default=0.0)
+    parser.add_argument("--goal-gain", type=float, default=0.0,
+                        help="turn towards the goal (maze: the origin; negative turns away)")
+    parser.add_argument("--task", default=None, help="run on this task (default: its own)")
+    parser.add_argument("--episodes", type=int, default=32)
+    args = parser.parse_args(argv)
+    evaluation = Evaluation(args.checkpoint).on(args.task)
+    if evaluation.config.task_frame != "world":
+        raise SystemExit("oracle_hl.py reads world-frame task inputs; use a world-frame run")
+    evaluation = with_oracle(evaluation, args.straight, args.gain, args.forward, args.goal_gain)
+    episodes = evaluation.run(args.episodes, EVALUATION_SEED)
+    print(json.dumps({"task": evaluation.config.task, "gain": args.gain,
+                      "goal_gain": args.goal_gain, "straight": args.straight,
+                      "forward": args.forward,
+                      **summarize(evaluation.config.task, episodes)}))
+
+
+if __name__ == "__main__":
+    main()
