@@ -105,6 +105,9 @@ def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
     assert flat(params_of(killed)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
     rows = progress.read_rows(killed / progress.CSV_FILE)
     assert [int(r["iteration"]) for r in rows] == [1, 2]
+    summary = (killed / progress.SUMMARY_FILE).read_text()
+    train.main(["--resume", str(killed)])  # at its target already: trains nothing
+    assert (killed / progress.SUMMARY_FILE).read_text() == summary
 
 
 def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):

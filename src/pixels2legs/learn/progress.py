@@ -101,8 +101,9 @@ class ProgressLog:
         if not self.writes:
             return
         self.board.close()
-        if self.rows:
-            plot(self.rows, self.run_dir / PLOT_FILE)
+        if not self.run_iterations:  # a resume at its target trained nothing: keep the summary
+            return
+        plot(self.rows, self.run_dir / PLOT_FILE)
         summary = {"compile_s": compile_s, "iterations_this_run": len(self.rows),
                    "env_steps_total": self.env_steps,
                    "steps_per_s_this_run": self.run_steps / max(self.run_seconds, 1e-9),
