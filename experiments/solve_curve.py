@@ -2,6 +2,7 @@
 the evaluations of its checkpoints on fresh worlds as dots, and the task's threshold.
 
     python experiments/solve_curve.py RUN_DIR EVALUATION.json ... --out curve.png
+        [--also OTHER_SEED_RUN_DIR ...]
 
 Each EVALUATION.json is what ``python -m pixels2legs.evaluate`` writes (or a shipped policy's
 ``.json``, whose record holds one); its ``iteration`` places it on the curve.
@@ -31,12 +32,16 @@ def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
     return int(data["iteration"]), float(result[key]), int(result["episodes"])
 
 
-def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path) -> None:
+def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
+         also: tuple[Path, ...] = ()) -> None:
     key, goal = THRESHOLDS[task]
     minutes = minutes_by_iteration(run_dir)
     seconds, returns = figures.curve(run_dir, x="seconds")
     fig, axis = plt.subplots(figsize=(7, 4), constrained_layout=True)
     axis.plot(seconds / 60.0, returns, label="population's mean return (training)")
+    for other in also:
+        seconds, returns = figures.curve(other, x="seconds")
+        axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another seed: {other.name}")
     for path in evaluations:
         iteration, value, episodes = evaluation_point(path, key)
         axis.plot(minutes[iteration], value, "o", color="tab:red")
@@ -55,9 +60,11 @@ def main(argv=None) -> None:
     p.add_argument("evaluations", type=Path, nargs="*")
     p.add_argument("--task", default=None, help="default: the run's config.json")
     p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--also", type=Path, nargs="*", default=(),
+                   help="run directories of other seeds, drawn as thin lines")
     args = p.parse_args(argv)
     task = args.task or checkpoints.load_config_dict(args.run)["task"]
-    draw(args.run, args.evaluations, task, args.out)
+    draw(args.run, args.evaluations, task, args.out, tuple(args.also))
     print(f"wrote {args.out}")
 
 

@@ -155,7 +155,7 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     assert solve_curve.minutes_by_iteration(tmp_path) == {1: 0.5, 2: 1.0, 3: 1.5, 4: 2.0}
     assert solve_curve.evaluation_point(tmp_path / "cliff.json", "mean_return") == (4, 8.5, 256)
     solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
-                      str(tmp_path / "curve.png")])
+                      str(tmp_path / "curve.png"), "--also", str(tmp_path)])
     assert (tmp_path / "curve.png").stat().st_size > 0
 
 
