@@ -5,7 +5,8 @@
 # (more sweep flags, e.g. "--task-frame robot") and SUFFIX (added to the run directory's name)
 source experiments/gpu/common.sh
 for T in ${TASKS:-goal}; do
-  sweep_and_score experiments/work/runs/solve-$T$SUFFIX "-$T$SUFFIX" "${MINUTES:-5}" "${TRAIN_S:-400}" "${SCORE_S:-120}" \
+  sweep_and_score experiments/work/runs/solve-$T$SUFFIX "-$T$SUFFIX" "${MINUTES:-5}" \
+    "${TRAIN_S:-400}" "${SCORE_S:-120}" \
     --task $T --seeds 0 1 2 --directions 32 --top 16 --episodes 1 --step-size 0.02 \
     --noise 0.02 --checkpoint-every 5 --eval-episodes 256 $EXTRA
 done
