@@ -94,6 +94,18 @@ def test_an_evaluation_moves_to_longer_episodes_and_leaves_the_original(runs):
     assert longer.params is evaluation.params and longer.config.task == "cliff"
 
 
+def test_a_robot_frame_maze_policy_moved_to_the_cliff_is_told_of_its_task_inputs(runs, tmp_path):
+    robot_frame = tmp_path / "robot-frame"
+    shutil.copytree(runs["maze"], robot_frame)
+    config = json.loads((robot_frame / checkpoints.CONFIG_FILE).read_text())
+    (robot_frame / checkpoints.CONFIG_FILE).write_text(json.dumps({**config,
+                                                                   "task_frame": "robot"}))
+    evaluation = evaluate.Evaluation(robot_frame)
+    assert evaluation.trainer.task.config.task_frame == "robot"
+    with pytest.raises(ValueError, match="takes 4 task inputs and the cliff task gives 0"):
+        evaluation.on("cliff")
+
+
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
     train.main(["--resume", str(split), "--iterations", "2"])

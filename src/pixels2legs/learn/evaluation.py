@@ -14,7 +14,7 @@ from pixels2legs.envs import tasks
 from pixels2legs.learn import ars, checkpoints, pretrained
 from pixels2legs.envs.tasks import Task
 from pixels2legs.envs.world import Reason
-from pixels2legs.learn.trainer import TrainConfig, Trainer, trainer_for
+from pixels2legs.learn.trainer import TrainConfig, Trainer, has_task_frame, trainer_for
 
 EVALUATION_SEED = 1_000_003  # far from training seeds' world keys
 
@@ -47,8 +47,10 @@ class Evaluation:
         """This policy on ``task`` with episodes of ``max_steps`` LL steps (each defaulting to
         the checkpoint's own); refuses a task the policy's inputs do not fit."""
         own = self.config
-        config = dataclasses.replace(own, task=task or own.task,
-                                     max_steps=max_steps or own.max_steps)
+        task = task or own.task
+        frame = own.task_frame if has_task_frame(task) else "world"  # the check below says why
+        config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
+                                     task_frame=frame)
         if config == own:
             return self
         moved = copy.copy(self)

@@ -49,7 +49,7 @@ class TrainConfig:
         if self.task not in tasks.names():
             raise ValueError(f"unknown task {self.task!r}; choose one of "
                              f"{', '.join(tasks.names())}")
-        if self.task_frame != "world" and not _has_task_frame(self.task):
+        if self.task_frame != "world" and not has_task_frame(self.task):
             raise ValueError(f"--task-frame {self.task_frame}: the {self.task} task has no "
                              "task input to turn; leave --task-frame out")
         if not self.policy.hierarchical and self.schedule.hl_period == "variable":
@@ -103,7 +103,8 @@ class IterationLog:
     horizon: jax.Array  # LL steps at which the episodes were cut (the curriculum's)
 
 
-def _has_task_frame(name: str) -> bool:
+def has_task_frame(name: str) -> bool:
+    """Whether the task called ``name`` has a task input whose frame can be chosen."""
     return hasattr(tasks.default_config(name), "task_frame")
 
 
@@ -113,7 +114,7 @@ def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int,
     has a task input, that input's frame."""
     cam = dataclasses.replace(tasks.default_config(name).camera,
                               resolution=policy_config.resolution)
-    frame = {"task_frame": task_frame} if _has_task_frame(name) else {}
+    frame = {"task_frame": task_frame} if has_task_frame(name) else {}
     return tasks.make(name, max_steps=max_steps, camera=cam, **frame)
 
 
