@@ -6,9 +6,9 @@ side of the depth image with more free space, and the checkpoint's LL walks.
 
 The rule: free space on each side is the mean normalized depth of the image's left and right
 halves in the rows above the horizon (pillars and walls; the floor lies below it). The command
-is ``(forward, straight + gain * (left - right) + goal_gain * sin(bearing))`` clipped to
-[-1, 1], held for 50 LL steps; the bearing is the goal's (the origin's in maze traversal) from
-the robot's heading, computed from the task input's raw world-frame values.
+is ``(forward, clip(clip(straight + gain * (left - right)) + goal_gain * sin(bearing)))``,
+each clip to [-1, 1], held for 50 LL steps; the bearing is the goal's (the origin's in maze
+traversal) from the robot's heading, computed from the task input's raw world-frame values.
 A high return means the design (LL, camera, HL rate, footprint) allows avoidance and ARS has
 not found it; a low one means the design stops it. Prints the mean return and how episodes end.
 """

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from pixels2legs.envs import camera, robot, tasks
+from pixels2legs.envs import camera, robot, tasks, world
 from pixels2legs.envs.world import Reason
 
 BATCH = 8
@@ -158,7 +158,7 @@ def test_the_robot_frame_puts_the_goal_ahead_or_to_the_side_as_the_robot_faces()
     for turn, expected in ((0.0, [2.0, 0.0, 1.0, 0.0]), (math.pi / 2, [0.0, -2.0, 0.0, -1.0])):
         yaw = facing + turn
         qpos = np.asarray(placed(c, start)).copy()
-        qpos[:, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=-1)
+        qpos[:, 3:7] = jax.vmap(world.heading_quat)(jnp.asarray(yaw))
         states = c.teleport(c.states, jnp.asarray(qpos))
         for i in range(BATCH):
             one = jax.tree.map(lambda x: x[i], states)

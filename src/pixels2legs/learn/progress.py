@@ -101,9 +101,10 @@ class ProgressLog:
         if not self.writes:
             return
         self.board.close()
-        if not self.run_iterations:  # a resume at its target trained nothing: keep the summary
-            return
-        plot(self.rows, self.run_dir / PLOT_FILE)
+        if not self.run_iterations and (self.run_dir / SUMMARY_FILE).is_file():
+            return  # a resume at its target trained nothing: keep the run's summary
+        if self.rows:
+            plot(self.rows, self.run_dir / PLOT_FILE)
         summary = {"compile_s": compile_s, "iterations_this_run": len(self.rows),
                    "env_steps_total": self.env_steps,
                    "steps_per_s_this_run": self.run_steps / max(self.run_seconds, 1e-9),
