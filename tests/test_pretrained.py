@@ -3,17 +3,20 @@ tools take the name where they take a checkpoint. The policies the package ships
 beat an untrained policy on a few fresh worlds."""
 
 import copy
+import dataclasses
 import json
 import sys
 from pathlib import Path
 
+import jax
 import numpy as np
 import pytest
 
 from pixels2legs.apps import evaluate
 from pixels2legs.learn import ars, checkpoints, pretrained
+from pixels2legs.learn.runs import fresh_state
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
-from pixels2legs.learn.trainer import TrainConfig
+from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
 import ship  # noqa: E402
@@ -57,6 +60,19 @@ def test_an_unknown_name_lists_the_shipped_policies(shipped):
     with pytest.raises(ValueError, match="no shipped policy 'nothing'; the package has tiny"):
         pretrained.load("nothing")
     assert not pretrained.is_shipped(shipped) and pretrained.is_shipped("tiny")
+
+
+def test_a_shipped_policy_gives_its_ll_to_a_new_run(shipped):
+    config = TrainConfig.from_dict(checkpoints.load_config_dict(shipped))
+    config = dataclasses.replace(config, seed=3, ll_from="tiny")
+    trainer = trainer_for(config)
+    state = fresh_state(config, trainer)
+    source = checkpoints.restore(shipped)
+    fresh = trainer.policy.init(jax.random.key(3))
+    expected = trainer.ravel({**fresh, "low": source["params"]["low"]})
+    assert np.array_equal(np.asarray(state.theta), np.asarray(expected))
+    assert not np.array_equal(np.asarray(state.theta),
+                              np.asarray(trainer.ravel(source["params"])))  # a fresh HL
 
 
 def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs, tmp_path,

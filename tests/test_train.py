@@ -338,7 +338,7 @@ INVALID_TRAIN = [
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
     (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
-    (["--ll-from", "nowhere"], "nowhere does not exist"),
+    (["--ll-from", "nowhere"], "nowhere does not exist; give a run directory or checkpoint"),
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),
     (["--coordinator", "localhost:1", "--num-processes", "2", "--process-id", "2"],
      "--process-id 2 must be in 0..1"),

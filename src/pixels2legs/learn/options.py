@@ -78,7 +78,8 @@ def flags() -> list[Flag]:
                "its gradient estimate, --step-size being Adam's (try 0.002)")),
         F("--checkpoint-every", ("checkpoint_every",), dict(type=int)),
         F("--ll-from", ("ll_from",), dict(metavar="CHECKPOINT", help="load this run's (or "
-                                          "checkpoint's) LL and freeze it"), _optional_str),
+                                          "checkpoint's, or shipped policy's: cliff) LL and "
+                                          "freeze it"), _optional_str),
         F("--task-frame", ("task_frame",),
           dict(choices=maze.TASK_FRAMES, help="axes of the HL's task input (maze tasks): "
                "world, the paper's reading, or robot (the target ahead and to the left)")),

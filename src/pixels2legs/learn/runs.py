@@ -10,7 +10,7 @@ from pathlib import Path
 
 import jax
 
-from pixels2legs.learn import ars, checkpoints, hosts, progress
+from pixels2legs.learn import ars, checkpoints, hosts, pretrained, progress
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 
@@ -75,8 +75,7 @@ def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
 
 def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
     """A fresh state whose LL (and its input statistics) come from ``config.ll_from``."""
-    source_dir, iteration = checkpoints.run_dir_of(config.ll_from)
-    source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
+    source, low, stats = ll_source(config.ll_from)
     if not source.policy.hierarchical:
         raise checkpoints.CheckpointError(f"--ll-from {config.ll_from}: a {source.policy.kind} "
                                           "policy has no LL to transfer")
@@ -84,12 +83,24 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
         raise checkpoints.CheckpointError(
             f"--ll-from {config.ll_from} has latent dimension {source.policy.latent_dim}; "
             f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
-    tree = checkpoints.restore(source_dir, iteration)
-    checkpoints.check_params(tree["params"]["low"], trainer.template["low"],
-                             f"--ll-from {config.ll_from}")
-    stats = ars.RunningStats(**tree["obs"])
-    return trainer.initial_state(config.seed, ll_params=tree["params"]["low"],
+    checkpoints.check_params(low, trainer.template["low"], f"--ll-from {config.ll_from}")
+    return trainer.initial_state(config.seed, ll_params=low,
                                  freeze_ll=not config.finetune_ll, ll_stats=stats)
+
+
+def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
+    """(config, LL parameters, observation statistics) of a checkpoint or shipped policy."""
+    if pretrained.is_shipped(ll_from):
+        shipped = pretrained.load(ll_from)
+        return shipped.config, shipped.params["low"], shipped.obs
+    if not Path(ll_from).exists():
+        raise checkpoints.CheckpointError(
+            f"--ll-from {ll_from} does not exist; give a run directory or checkpoint written by "
+            f"pixels2legs.train, or a shipped policy: {', '.join(pretrained.names())}")
+    source_dir, iteration = checkpoints.run_dir_of(ll_from)
+    source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
+    tree = checkpoints.restore(source_dir, iteration)
+    return source, tree["params"]["low"], ars.RunningStats(**tree["obs"])
 
 
 def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:
