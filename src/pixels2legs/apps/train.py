@@ -3,6 +3,7 @@
     python -m pixels2legs.train --task cliff --policy hrl --hl-period variable --iterations 200
     python -m pixels2legs.train --resume runs/cliff-hrl-seed0-20261213-120000
     python -m pixels2legs.train --task maze --ll-from runs/goal-hrl-.../checkpoints/200
+    python -m pixels2legs.train --task maze --ll-from cliff   # the shipped cliff policy's LL
     python -m pixels2legs.train --config sweeps/cliff/best.json --iterations 400
     python -m pixels2legs.train --coordinator host0:8476 --num-processes 2 --process-id 0 ...
 
