@@ -49,24 +49,28 @@ def random_views(task, norm, count: int, seed: int):
     return images[free], task_obs[free]
 
 
-def clone(pol, high0, images, task_obs, targets, steps: int, lr: float):
-    """The HL parameters, from ``high0``, that fit ``targets`` (duration, command) by Adam."""
+def clone(pol, high0, images, task_obs, targets, steps: int, lr: float, batch: int = 256):
+    """The HL parameters, from ``high0``, that fit ``targets`` (duration, command) by Adam on
+    minibatches; returns them with the loss over all views before and after."""
     opt = optax.adam(lr)
 
-    def loss(high):
-        out = jax.vmap(lambda i, t: pol.high_net.apply({"params": high}, i, t))(images, task_obs)
-        return jnp.mean((out - targets) ** 2)
+    def loss(high, rows):
+        out = jax.vmap(lambda i, t: pol.high_net.apply({"params": high}, i, t))(
+            images[rows], task_obs[rows])
+        return jnp.mean((out - targets[rows]) ** 2)
 
     @jax.jit
-    def update(high, opt_state):
-        value, grad = jax.value_and_grad(loss)(high)
+    def update(high, opt_state, key):
+        rows = jax.random.randint(key, (batch,), 0, len(images))
+        grad = jax.grad(loss)(high, rows)
         updates, opt_state = opt.update(grad, opt_state, high)
-        return optax.apply_updates(high, updates), opt_state, value
+        return optax.apply_updates(high, updates), opt_state
 
     high, opt_state = high0, opt.init(high0)
-    for _ in range(steps):
-        high, opt_state, value = update(high, opt_state)
-    return high, float(value), float(loss(high0))
+    for key in jax.random.split(jax.random.key(1), steps):
+        high, opt_state = update(high, opt_state, key)
+    every = jnp.arange(len(images))
+    return high, float(jax.jit(loss)(high, every)), float(jax.jit(loss)(high0, every))
 
 
 def distances(fresh, trained, cloned) -> dict:
