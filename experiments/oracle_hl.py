@@ -4,11 +4,12 @@ side of the depth image with more free space, and the checkpoint's LL walks.
     python experiments/oracle_hl.py RUN/checkpoints/N --gain 4 --episodes 32
     python experiments/oracle_hl.py RUN/checkpoints/N --task goal --goal-gain 1
 
-The rule: free space on each side is the mean normalized depth of the image's left and right
-halves in the rows above the horizon (pillars and walls; the floor lies below it). The command
-is ``(forward, clip(clip(straight + gain * (left - right)) + goal_gain * sin(bearing)))``,
-each clip to [-1, 1], held for 50 LL steps; the bearing is the goal's (the origin's in maze
-traversal) from the robot's heading, computed from the task input's raw world-frame values.
+The rule is ``pixels2legs.learn.hl_rule.Rule`` with its straight command ``(forward, straight)``
+and its left turn along the latent's second axis: ``(forward, clip(straight + clip(gain * (left
+- right) + goal_gain * sin(bearing))))``, held for 50 LL steps; free space on a side is the mean
+depth of that half's upper rows, and the bearing is the goal's (the origin's in maze traversal)
+from the robot's heading, computed from the task input's raw world-frame values. (Runs before
+2026-12-20 clipped ``straight + gain * (left - right)`` first, then added the goal term.)
 A high return means the design (LL, camera, HL rate, footprint) allows avoidance and ARS has
 not found it; a low one means the design stops it. Prints the mean return and how episodes end.
 """
@@ -20,17 +21,8 @@ import json
 
 import jax.numpy as jnp
 
-from pixels2legs.learn import policy
+from pixels2legs.learn import hl_rule, policy
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
-
-
-def steering(image, straight: float, gain: float, forward: float):
-    """The command of the free-space rule for one normalized depth image (rows x cols)."""
-    rows, cols = image.shape
-    upper = image[: rows // 2]
-    left, right = jnp.mean(upper[:, : cols // 2]), jnp.mean(upper[:, cols // 2:])
-    turn = jnp.clip(straight + gain * (left - right), -1.0, 1.0)
-    return jnp.array([forward, turn])
 
 
 def bearing_sin(task_obs):
@@ -41,15 +33,12 @@ def bearing_sin(task_obs):
         jnp.linalg.norm(offset) + 1e-6)
 
 
-def with_oracle(evaluation: Evaluation, straight: float, gain: float, forward: float,
-                goal_gain: float = 0.0):
-    """``evaluation`` whose HL is the free-space rule (shortest duration)."""
+def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
+    """``evaluation`` whose HL is ``rule`` (shortest duration)."""
     hierarchy = evaluation.trainer.hierarchy
 
     def think(params, norm, walker):
-        command = steering(hierarchy.task.depth(walker.env), straight, gain, forward)
-        turn = command[1] + goal_gain * bearing_sin(walker.env.task_obs)
-        command = command.at[1].set(jnp.clip(turn, -1.0, 1.0))
+        command = rule.command(hierarchy.task.depth(walker.env), bearing_sin(walker.env.task_obs))
         return policy.HighOutput(command, jnp.float32(-1.0))
 
     hierarchy.think = think
@@ -71,7 +60,9 @@ def main(argv=None) -> None:
     evaluation = Evaluation(args.checkpoint).on(args.task)
     if evaluation.config.task_frame != "world":
         raise SystemExit("oracle_hl.py reads world-frame task inputs; use a world-frame run")
-    evaluation = with_oracle(evaluation, args.straight, args.gain, args.forward, args.goal_gain)
+    rule = hl_rule.Rule(straight=(args.forward, args.straight), left_turn=(0.0, 1.0),
+                        gain=args.gain, goal_gain=args.goal_gain)
+    evaluation = with_oracle(evaluation, rule)
     episodes = evaluation.run(args.episodes, EVALUATION_SEED)
     print(json.dumps({"task": evaluation.config.task, "gain": args.gain,
                       "goal_gain": args.goal_gain, "straight": args.straight,

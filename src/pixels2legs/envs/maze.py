@@ -157,6 +157,7 @@ def target_in_robot_frame(offset, yaw):
 class Maze(task.Task):
     name = "maze"
     task_obs_dim = 4
+    rule_goal_gain = 0.0  # how hard the free-space HL start (learn.hl_rule) turns to the target
 
     def __init__(self, config: MazeConfig = MazeConfig()):
         super().__init__(config, build_model(config))
@@ -220,6 +221,7 @@ class Maze(task.Task):
 class Goal(Maze):
     name = "goal"
     success_reason = Reason.GOAL
+    rule_goal_gain = 1.0
 
     def goal_marker(self, w: World):
         return w.goal, self.config.goal_radius

@@ -12,7 +12,7 @@ import json
 from typing import Any, Callable
 
 from pixels2legs.envs import maze, tasks
-from pixels2legs.learn import optimizers, policy, presets, rollout
+from pixels2legs.learn import hl_rule, optimizers, policy, presets, rollout
 from pixels2legs.learn.trainer import TrainConfig
 
 
@@ -83,6 +83,10 @@ def flags() -> list[Flag]:
         F("--task-frame", ("task_frame",),
           dict(choices=maze.TASK_FRAMES, help="axes of the HL's task input (maze tasks): "
                "world, the paper's reading, or robot (the target ahead and to the left)")),
+        F("--hl-start", ("hl_start",),
+          dict(choices=hl_rule.HL_STARTS, help="fresh: a random HL (the paper's); free-space "
+               "(maze tasks, with --ll-from): the HL cloned from a hand-written rule that turns "
+               "towards free space, calibrated on the loaded LL (pixels2legs.learn.hl_rule)")),
         F("--finetune-ll", ("finetune_ll",),
           dict(action="store_true", help="train the loaded LL too")),
     ]

@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import time
 from pathlib import Path
 
 import jax
 
-from pixels2legs.learn import ars, checkpoints, hosts, pretrained, progress
+from pixels2legs.learn import ars, checkpoints, hl_rule, hosts, pretrained, progress
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 
@@ -67,10 +68,23 @@ def restored_state(run_dir: Path, trainer: Trainer, iteration: int | None = None
 
 
 def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
-    """The state a run starts from: a new policy, or one with the ``--ll-from`` LL."""
+    """The state a run starts from: a new policy, or one with the ``--ll-from`` LL (and with
+    ``--hl-start free-space``, an HL cloned from the free-space rule)."""
     if config.ll_from is None:
         return trainer.initial_state(config.seed)
-    return transfer_state(config, trainer)
+    state = transfer_state(config, trainer)
+    if config.hl_start == "free-space":
+        began = time.perf_counter()
+        state, report = hl_rule.cloned_start(trainer, state, config.seed)
+        print(f"HL cloned from the free-space rule in {time.perf_counter() - began:.0f} s: "
+              f"straight {_rounded(report['straight'])}, left turn "
+              f"{_rounded(report['left_turn'])}, fit error {report['loss_before']:.3f} -> "
+              f"{report['loss_after']:.4f} on {report['views']} views", flush=True)
+    return state
+
+
+def _rounded(values) -> str:
+    return "(" + ", ".join(f"{v:.2f}" for v in values) + ")"
 
 
 def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:

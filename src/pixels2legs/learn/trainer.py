@@ -25,7 +25,8 @@ from jax.flatten_util import ravel_pytree
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from pixels2legs.envs import tasks, world
-from pixels2legs.learn import ars, curriculum, optimizers, policy, rollout, xla_options
+from pixels2legs.learn import (ars, curriculum, hl_rule, optimizers, policy, rollout,
+                               xla_options)
 from pixels2legs.envs.world import Reason
 from pixels2legs.precision import precise
 
@@ -44,6 +45,7 @@ class TrainConfig:
     ll_from: str | None = None  # checkpoint whose LL is loaded
     finetune_ll: bool = False  # train the loaded LL instead of freezing it
     task_frame: str = "world"  # axes of the HL's task input, where the task has one
+    hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
 
     def __post_init__(self):
         if self.task not in tasks.names():
@@ -61,7 +63,21 @@ class TrainConfig:
                 raise ValueError(f"{name} {value} must be at least {least}")
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
+        self._check_hl_start()
         optimizers.check(self.ars.optimizer)
+
+    def _check_hl_start(self) -> None:
+        if self.hl_start not in hl_rule.HL_STARTS:
+            raise ValueError(f"--hl-start {self.hl_start!r} is not one of "
+                             f"{', '.join(hl_rule.HL_STARTS)}")
+        if self.hl_start == "fresh":
+            return
+        if not has_task_frame(self.task):
+            raise ValueError(f"--hl-start {self.hl_start} steers between pillars; the "
+                             f"{self.task} task has none (use maze or goal)")
+        if self.ll_from is None or self.policy.latent_dim < 2:
+            raise ValueError(f"--hl-start {self.hl_start} needs an LL that walks with a latent "
+                             "of at least 2 dimensions: add --ll-from CHECKPOINT")
 
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
                       "task_frame")  # the parts of a config that shape the compiled program
