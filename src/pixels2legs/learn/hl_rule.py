@@ -88,9 +88,9 @@ class Views:
     bearing_sin: jax.Array  # (V,) sin of the target's bearing from the heading
 
 
-def random_views(task, count: int, seed: int) -> Views:
+def random_views(task, count: int, seed: int, chunk: int = 512) -> Views:
     """What the HL sees at random free poses of ``count`` random worlds (those touching a pillar
-    or a wall left out)."""
+    or a wall left out), drawn ``chunk`` at a time by one compiled program."""
     keys = jax.random.split(jax.random.key(seed), (count, 3))
     half = task.config.arena / 2 - 1.0
     base = jnp.asarray(robot.standing_qpos(task.model))
@@ -105,7 +105,9 @@ def random_views(task, count: int, seed: int) -> Views:
         return (task.depth(state), state.task_obs, jnp.sin(bearing),
                 ~task.touches(xy, yaw, state.world))
 
-    images, task_obs, bearing_sin, free = jax.jit(jax.vmap(view))(keys)
+    views = jax.jit(jax.vmap(view))
+    parts = [views(keys[i:i + chunk]) for i in range(0, count, chunk)]
+    images, task_obs, bearing_sin, free = (jnp.concatenate(p) for p in zip(*parts))
     return Views(images[free], task_obs[free], bearing_sin[free])
 
 
