@@ -7,7 +7,8 @@ it as ``src/pixels2legs/policies/<name>.npz`` and ``.json`` with its record (``p
 The record holds the command that trained it (``--command``; default: the run's own
 ``command.txt`` or ``python -m pixels2legs.train --config RUN/config.json``), the card and
 library versions of its training (the run's ``summary.json``), its iterations and training
-minutes (the sum of ``progress.csv``'s iteration seconds, compilations apart) and the
+minutes (the sum of ``progress.csv``'s iteration seconds, compilations apart; a ``--hl-start
+free-space`` run adds its ``hl_start.json``, the clone's seconds among them) and the
 evaluation of this call on ``--episodes`` fresh worlds (``EVALUATION_SEED``), with the card and
 date it ran on. It refuses a policy that does not meet its task's threshold unless ``--force``.
 """
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from common import COMMAND_FILE, THRESHOLDS, machine
 
-from pixels2legs.learn import checkpoints, compile_cache, pretrained, progress
+from pixels2legs.learn import checkpoints, compile_cache, pretrained, progress, runs
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 
@@ -34,9 +35,13 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
     own = run_dir / COMMAND_FILE
     default = (own.read_text().strip() if own.is_file() else
                f"python -m pixels2legs.train --config {run_dir / checkpoints.CONFIG_FILE}")
-    return {"command": command or default, "card": summary.get("device"),
-            "versions": summary.get("versions"), "iterations": iteration,
-            "training_minutes": round(sum(float(r["seconds"]) for r in rows) / 60.0, 2)}
+    record = {"command": command or default, "card": summary.get("device"),
+              "versions": summary.get("versions"), "iterations": iteration,
+              "training_minutes": round(sum(float(r["seconds"]) for r in rows) / 60.0, 2)}
+    hl_start = run_dir / runs.HL_START_FILE
+    if hl_start.is_file():  # --hl-start free-space: the clone's seconds are not an iteration's
+        record["hl_start"] = json.loads(hl_start.read_text())
+    return record
 
 
 def main(argv=None) -> None:

@@ -1,6 +1,7 @@
 """The free-space rule, its calibration on a trained LL, the clone, and ``--hl-start``."""
 
 import dataclasses
+import json
 
 import jax
 import jax.numpy as jnp
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 from pixels2legs.learn import ars, hl_rule, walks
-from pixels2legs.learn.runs import fresh_state
+from pixels2legs.learn.runs import HL_START_FILE, fresh_state
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 SMALL_ARS = ars.ARSConfig(directions=2, top=1, episodes=1)
@@ -66,13 +67,15 @@ def test_the_clone_fits_the_rule_on_random_views(maze_over_shipped_ll):
 
 
 def test_a_free_space_start_replaces_the_hl_and_freezes_the_task_statistics(
-        maze_over_shipped_ll, monkeypatch, capsys):
+        maze_over_shipped_ll, monkeypatch, capsys, tmp_path):
     config, trainer, state = maze_over_shipped_ll
     for name, value in (("CALIBRATION_GRID", 3), ("CALIBRATION_SECONDS", 0.2), ("VIEWS", 64),
                         ("FIT_STEPS", 20)):
         monkeypatch.setattr(hl_rule, name, value)
-    cloned = fresh_state(dataclasses.replace(config, hl_start="free-space"), trainer)
+    cloned = fresh_state(dataclasses.replace(config, hl_start="free-space"), trainer, tmp_path)
     assert "HL cloned from the free-space rule" in capsys.readouterr().out
+    report = json.loads((tmp_path / HL_START_FILE).read_text())
+    assert report["loss_after"] < report["loss_before"] and len(report["straight"]) == 2
     before, after = trainer.unravel(state.theta), trainer.unravel(cloned.theta)
     same = jax.tree.map(np.array_equal, before["low"], after["low"])
     assert all(jax.tree.leaves(same))

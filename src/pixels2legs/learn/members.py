@@ -112,7 +112,7 @@ def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
     run_dirs = [out / MEMBERS_DIR / member_name(c) for c in configs]
-    states = [runs.fresh_state(c, trainer) for c in configs]
+    states = [runs.fresh_state(c, trainer, d) for c, d in zip(configs, run_dirs)]
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
     return Members(configs, run_dirs, trainer, stack(states))

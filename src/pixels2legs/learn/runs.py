@@ -15,6 +15,9 @@ from pixels2legs.learn import ars, checkpoints, hl_rule, hosts, pretrained, prog
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 
+HL_START_FILE = "hl_start.json"  # how a --hl-start free-space run's HL was cloned
+
+
 @dataclasses.dataclass
 class Run:
     config: TrainConfig
@@ -37,7 +40,7 @@ def start(config: TrainConfig, run_dir: Path | None = None) -> Run:
                                           f"--resume {run_dir} or choose another --run-dir")
     hosts.barrier("run directory checked")  # by every process, before process 0 writes to it
     trainer = trainer_for(config)
-    state = fresh_state(config, trainer)
+    state = fresh_state(config, trainer, run_dir)
     checkpoints.save_config_dict(run_dir, config.to_dict())
     return Run(config, trainer, state, run_dir)
 
@@ -53,7 +56,7 @@ def resume(run_dir: Path, iterations: int | None) -> Run:
         checkpoints.save_config_dict(run_dir, config.to_dict())
     trainer = trainer_for(config)
     if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
-        return Run(config, trainer, fresh_state(config, trainer), run_dir)
+        return Run(config, trainer, fresh_state(config, trainer, run_dir), run_dir)
     return Run(config, trainer, restored_state(run_dir, trainer), run_dir)
 
 
@@ -67,19 +70,24 @@ def restored_state(run_dir: Path, trainer: Trainer, iteration: int | None = None
                                        trainer.strategy)
 
 
-def fresh_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+def fresh_state(config: TrainConfig, trainer: Trainer,
+                run_dir: Path | None = None) -> ars.ARSState:
     """The state a run starts from: a new policy, or one with the ``--ll-from`` LL (and with
-    ``--hl-start free-space``, an HL cloned from the free-space rule)."""
+    ``--hl-start free-space``, an HL cloned from the free-space rule, whose report goes to
+    ``run_dir/hl_start.json``)."""
     if config.ll_from is None:
         return trainer.initial_state(config.seed)
     state = transfer_state(config, trainer)
     if config.hl_start == "free-space":
         began = time.perf_counter()
         state, report = hl_rule.cloned_start(trainer, state, config.seed)
-        print(f"HL cloned from the free-space rule in {time.perf_counter() - began:.0f} s: "
-              f"straight {_rounded(report['straight'])}, left turn "
-              f"{_rounded(report['left_turn'])}, fit error {report['loss_before']:.3f} -> "
-              f"{report['loss_after']:.4f} on {report['views']} views", flush=True)
+        report["seconds"] = round(time.perf_counter() - began, 1)
+        print(f"HL cloned from the free-space rule in {report['seconds']:.0f} s: straight "
+              f"{_rounded(report['straight'])}, left turn {_rounded(report['left_turn'])}, fit "
+              f"error {report['loss_before']:.3f} -> {report['loss_after']:.4f} on "
+              f"{report['views']} views", flush=True)
+        if run_dir is not None:
+            checkpoints.write_json(run_dir / HL_START_FILE, report)
     return state
 
 
