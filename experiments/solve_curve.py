@@ -20,9 +20,10 @@ from pixels2legs.learn import checkpoints, figures
 
 
 def minutes_by_iteration(run_dir: Path) -> dict[int, float]:
-    """Training minutes (the iterations' own seconds, summed) at the end of each iteration."""
+    """Training minutes (the iterations' own seconds, summed) at the end of each iteration; 0
+    at iteration 0, the policy the run started from."""
     seconds, iterations = figures.curve(run_dir, x="seconds", y="iteration")
-    return {int(i): float(s) / 60.0 for i, s in zip(iterations, seconds)}
+    return {0: 0.0, **{int(i): float(s) / 60.0 for i, s in zip(iterations, seconds)}}
 
 
 def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
@@ -42,15 +43,21 @@ def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
     for other in also:
         seconds, returns = figures.curve(other, x="seconds")
         axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another seed: {other.name}")
+    labelled = set()
     for path in evaluations:
         iteration, value, episodes = evaluation_point(path, key)
-        axis.plot(minutes[iteration], value, "o", color="tab:red")
-        axis.annotate(f"it {iteration}: {value:.2f} ({episodes} worlds)",
-                      (minutes[iteration], value), textcoords="offset points", xytext=(-150, 6))
+        marker, size = ("*", 14) if episodes >= 256 else ("o", 6)
+        label = f"a checkpoint on {episodes} fresh worlds"
+        axis.plot(minutes[iteration], value, marker, ms=size, color="tab:red",
+                  label=None if label in labelled else label)
+        labelled.add(label)
+        if episodes >= 256:
+            axis.annotate(f"{value:.2f} (iteration {iteration})", (minutes[iteration], value),
+                          textcoords="offset points", xytext=(8, 4))
     axis.axhline(goal, color="tab:gray", ls="--", label=f"threshold: {key} {goal}")
     axis.set(xlabel="training minutes", ylabel=key, title=f"{task}: learning curve")
     axis.grid(alpha=0.3)
-    axis.legend(loc="upper left")
+    axis.legend(loc="best", fontsize=8)
     fig.savefig(out, dpi=90)
 
 
