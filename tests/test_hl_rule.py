@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs.learn import ars, hl_rule, walks
+from pixels2legs.learn import ars, hl_rule, policy, walks
 from pixels2legs.learn.runs import HL_START_FILE, fresh_state
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
@@ -89,7 +89,9 @@ def test_a_free_space_start_replaces_the_hl_and_freezes_the_task_statistics(
 @pytest.mark.parametrize("changes, problem", [
     (dict(hl_start="random"), "--hl-start 'random' is not one of fresh, free-space"),
     (dict(task="cliff", ll_from="cliff", hl_start="free-space"), "the cliff task has none"),
-    (dict(task="maze", hl_start="free-space"), "add --ll-from CHECKPOINT"),
+    (dict(task="maze", hl_start="free-space"), "needs an LL that walks: add --ll-from"),
+    (dict(task="maze", ll_from="cliff", hl_start="free-space",
+          policy=policy.PolicyConfig(latent_dim=1)), "this run has 1"),
 ])
 def test_a_free_space_start_is_refused_where_it_cannot_work(changes, problem):
     with pytest.raises(ValueError, match=problem):

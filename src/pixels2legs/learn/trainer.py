@@ -75,9 +75,12 @@ class TrainConfig:
         if not has_task_frame(self.task):
             raise ValueError(f"--hl-start {self.hl_start} steers between pillars; the "
                              f"{self.task} task has none (use maze or goal)")
-        if self.ll_from is None or self.policy.latent_dim < 2:
-            raise ValueError(f"--hl-start {self.hl_start} needs an LL that walks with a latent "
-                             "of at least 2 dimensions: add --ll-from CHECKPOINT")
+        if self.ll_from is None:
+            raise ValueError(f"--hl-start {self.hl_start} needs an LL that walks: add --ll-from "
+                             "CHECKPOINT (or a shipped policy, e.g. --ll-from cliff)")
+        if self.policy.latent_dim < 2:
+            raise ValueError(f"--hl-start {self.hl_start} steers in a latent of at least 2 "
+                             f"dimensions; this run has {self.policy.latent_dim}")
 
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
                       "task_frame")  # the parts of a config that shape the compiled program
