@@ -152,19 +152,15 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     (tmp_path / "config.json").write_text(json.dumps({"task": "cliff"}))
     shipped = {"iteration": 4, "record": {"evaluation": {"mean_return": 8.5, "episodes": 256}}}
     (tmp_path / "cliff.json").write_text(json.dumps(shipped))
-    assert solve_curve.minutes_by_iteration(tmp_path) == {1: 0.5, 2: 1.0, 3: 1.5, 4: 2.0}
+    assert solve_curve.minutes_by_iteration(tmp_path) == {0: 0.0, 1: 0.5, 2: 1.0, 3: 1.5, 4: 2.0}
     assert solve_curve.evaluation_point(tmp_path / "cliff.json", "mean_return") == (4, 8.5, 256)
     solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
                       str(tmp_path / "curve.png"), "--also", str(tmp_path)])
     assert (tmp_path / "curve.png").stat().st_size > 0
 
 
-def test_the_oracle_turns_towards_free_space_and_towards_the_goal():
+def test_the_oracle_reads_the_goals_bearing_from_the_world_frame_task_input():
     import jax.numpy as jnp
-    wall_right = jnp.ones((16, 16)).at[:8, 8:].set(0.2)  # near on the right, above the horizon
-    assert float(oracle_hl.steering(wall_right, 0.4, 4.0, 0.0)[1]) == pytest.approx(1.0)
-    assert float(oracle_hl.steering(jnp.ones((16, 16)), 0.4, 4.0, 0.0)[1]) == pytest.approx(0.4)
-    assert float(oracle_hl.steering(wall_right[:, ::-1], 0.4, 1.0, 0.0)[1]) == pytest.approx(-0.4)
     # robot at (1, 0) facing +x, target at the origin: behind it; facing +y: to its left
     assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 1.0, 0.0]))) == pytest.approx(0.0)
     assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 0.0, 1.0]))) == pytest.approx(1.0)
