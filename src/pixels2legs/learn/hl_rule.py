@@ -66,7 +66,8 @@ def calibrate(hierarchy, params, normalizer, gain: float = 4.0,
     """The rule for ``params``' LL: its straight command and left-turn direction, measured."""
     commands = walks.command_grid(CALIBRATION_GRID, hierarchy.policy.command_dim)
     held = walks.hold_commands(hierarchy, params, normalizer, commands, CALIBRATION_SECONDS)
-    turn, forward = held.yaw[:, -1], held.xy[:, -1, 0]
+    turn = np.angle(np.exp(1j * held.yaw[:, -1]))  # heading change, wrapped to (-pi, pi]
+    forward = held.xy[:, -1, 0]
     upright = held.height.min(axis=1) > UPRIGHT_HEIGHT
     if upright.sum() < 3:
         raise ValueError("the LL falls under almost every command; --hl-start free-space needs "
