@@ -8,22 +8,23 @@ import numpy as np
 import pytest
 
 from pixels2legs.apps import evaluate, latent
+from pixels2legs.learn.walks import command_grid, in_start_frame
 
 
 @pytest.fixture(scope="module")
 def walks(runs):
     evaluation = evaluate.Evaluation(runs["cliff"])
-    return latent.walk(evaluation, latent.command_grid(3, 2), seconds=0.2)
+    return latent.walk(evaluation, command_grid(3, 2), seconds=0.2)
 
 
 def test_command_grid_spans_the_first_two_dimensions():
-    commands = latent.command_grid(3, 4)
+    commands = command_grid(3, 4)
     assert commands.shape == (9, 4)
     np.testing.assert_array_equal(commands[0], [-1, -1, 0, 0])
     np.testing.assert_array_equal(commands[4], [0, 0, 0, 0])
     np.testing.assert_array_equal(commands[-1], [1, 1, 0, 0])
     with pytest.raises(ValueError, match="at least 2 latent dimensions"):
-        latent.command_grid(3, 1)
+        command_grid(3, 1)
 
 
 def test_walks_start_standing_at_the_origin_and_follow_the_command(walks):
@@ -37,7 +38,7 @@ def test_walks_start_standing_at_the_origin_and_follow_the_command(walks):
 
 def test_start_frame_turns_world_offsets_into_the_robot_view():
     xy = np.array([[[0.0, 1.0]]])  # one step north of the start
-    np.testing.assert_allclose(latent.in_start_frame(xy, np.array([np.pi / 2])), [[[1.0, 0.0]]],
+    np.testing.assert_allclose(in_start_frame(xy, np.array([np.pi / 2])), [[[1.0, 0.0]]],
                                atol=1e-12)  # facing north: straight ahead
 
 

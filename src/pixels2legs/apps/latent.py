@@ -21,9 +21,7 @@ from matplotlib.figure import Figure
 
 from pixels2legs.learn import compile_cache
 from pixels2legs.learn.evaluation import Evaluation
-from pixels2legs.learn.walks import LatentWalks, command_grid, hold_commands, in_start_frame
-
-__all__ = ["LatentWalks", "command_grid", "in_start_frame", "walk", "main"]
+from pixels2legs.learn.walks import LatentWalks, command_grid, hold_commands
 
 
 def walk(evaluation: Evaluation, commands: np.ndarray, seconds: float) -> LatentWalks:
