@@ -94,12 +94,13 @@ def test_an_evaluation_moves_to_longer_episodes_and_leaves_the_original(runs):
     assert longer.params is evaluation.params and longer.config.task == "cliff"
 
 
-def test_a_robot_frame_maze_policy_moved_to_the_cliff_is_told_of_its_task_inputs(runs, tmp_path):
+def test_a_robot_frame_free_space_maze_policy_moved_to_the_cliff_is_told_of_its_task_inputs(
+        runs, tmp_path):
     robot_frame = tmp_path / "robot-frame"
     shutil.copytree(runs["maze"], robot_frame)
     config = json.loads((robot_frame / checkpoints.CONFIG_FILE).read_text())
-    (robot_frame / checkpoints.CONFIG_FILE).write_text(json.dumps({**config,
-                                                                   "task_frame": "robot"}))
+    (robot_frame / checkpoints.CONFIG_FILE).write_text(json.dumps(
+        {**config, "task_frame": "robot", "hl_start": "free-space", "ll_from": "cliff"}))
     evaluation = evaluate.Evaluation(robot_frame)
     assert evaluation.trainer.task.config.task_frame == "robot"
     with pytest.raises(ValueError, match="takes 4 task inputs and the cliff task gives 0"):

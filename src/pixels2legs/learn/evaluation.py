@@ -48,9 +48,10 @@ class Evaluation:
         the checkpoint's own); refuses a task the policy's inputs do not fit."""
         own = self.config
         task = task or own.task
-        frame = own.task_frame if has_task_frame(task) else "world"  # the check below says why
+        maze_like = has_task_frame(task)  # the check below says why these fall back
         config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
-                                     task_frame=frame)
+                                     task_frame=own.task_frame if maze_like else "world",
+                                     hl_start=own.hl_start if maze_like else "fresh")
         if config == own:
             return self
         moved = copy.copy(self)
