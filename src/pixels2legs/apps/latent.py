@@ -26,8 +26,8 @@ from pixels2legs.learn.walks import LatentWalks, command_grid, hold_commands
 
 def walk(evaluation: Evaluation, commands: np.ndarray, seconds: float) -> LatentWalks:
     """Every command held for ``seconds`` by ``evaluation``'s LL, from standing, on flat ground."""
-    return hold_commands(evaluation.trainer.hierarchy, evaluation.params, evaluation.normalizer,
-                 commands, seconds)
+    return hold_commands(evaluation.trainer.hierarchy, evaluation.params,
+                         evaluation.normalizer, commands, seconds)
 
 
 def command_colours(commands: np.ndarray) -> np.ndarray:

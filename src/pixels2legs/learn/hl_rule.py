@@ -61,8 +61,7 @@ def free_space_difference(image):
     return jnp.mean(upper[:, : cols // 2]) - jnp.mean(upper[:, cols // 2:])
 
 
-def calibrate(hierarchy, params, normalizer, gain: float = 4.0,
-              goal_gain: float = 0.0) -> Rule:
+def calibrate(hierarchy, params, normalizer, goal_gain: float = 0.0) -> Rule:
     """The rule for ``params``' LL: its straight command and left-turn direction, measured."""
     commands = walks.command_grid(CALIBRATION_GRID, hierarchy.policy.command_dim)
     held = walks.hold_commands(hierarchy, params, normalizer, commands, CALIBRATION_SECONDS)
@@ -79,7 +78,7 @@ def calibrate(hierarchy, params, normalizer, gain: float = 4.0,
     best = candidates[np.argmax(forward[candidates])]
     left = slope / max(np.linalg.norm(slope), 1e-9)
     return Rule(straight=tuple(float(v) for v in commands[best]),
-                left_turn=tuple(float(v) for v in left), gain=gain, goal_gain=goal_gain)
+                left_turn=tuple(float(v) for v in left), goal_gain=goal_gain)
 
 
 @struct.dataclass
@@ -118,7 +117,7 @@ def targets(rule: Rule, views: Views) -> jax.Array:
     return jnp.concatenate([-jnp.ones((len(command), 1)), command], axis=1)
 
 
-def clone(net, high0, images, task_obs, wanted, steps: int = 2000, lr: float = 3e-3,
+def clone(net, high0, images, task_obs, wanted, steps: int = FIT_STEPS, lr: float = 3e-3,
           batch: int = 256, seed: int = 0):
     """HL parameters, from ``high0``, fitted to ``wanted`` outputs by Adam on minibatches of
     (image, normalized task input); returns them with the mean squared error over all views
@@ -144,10 +143,10 @@ def clone(net, high0, images, task_obs, wanted, steps: int = 2000, lr: float = 3
 
 
 def view_stats(task_obs: jax.Array) -> ars.RunningStats:
-    """Running statistics of the views' task inputs."""
-    count = jnp.full(task_obs.shape[1], float(len(task_obs)))
-    mean = jnp.mean(task_obs, axis=0)
-    return ars.RunningStats(count=count, mean=mean, m2=jnp.sum((task_obs - mean) ** 2, axis=0))
+    """Running statistics of the views' task inputs (one batch folded in by ``ars.merge``)."""
+    sums = ars.ObservationSums(count=jnp.float32(len(task_obs)), total=jnp.sum(task_obs, 0),
+                               squares=jnp.sum(task_obs ** 2, 0))
+    return ars.merge(ars.stats_init(task_obs.shape[1]), sums)
 
 
 def cloned_start(trainer, state: ars.ARSState, seed: int) -> tuple[ars.ARSState, dict]:
