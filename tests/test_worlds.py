@@ -181,6 +181,14 @@ def test_maze_layouts_keep_the_documented_spacing_and_clearances():
         assert np.max(np.abs(layout)) <= config.arena / 2 - config.pillar_size / 2
 
 
+def test_a_maze_without_pillars_resets_and_ends_only_at_the_walls():
+    open_arena = tasks.make("goal", num_pillars=0, max_steps=STEPS)
+    state = jax.jit(open_arena.reset)(jax.random.key(0))
+    assert open_arena.pillars.size == 0
+    assert not bool(open_arena.collided(state.data, state.world))
+    assert bool(open_arena.touches(jnp.array([6.3, 0.0]), 0.0, state.world))
+
+
 @pytest.mark.parametrize("blow_up", ["nan_position", "exploding_speed"])
 def test_an_unstable_episode_ends_with_a_finite_return_and_a_reason(blow_up):
     c = _compiled("cliff")

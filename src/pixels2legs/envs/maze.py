@@ -104,6 +104,8 @@ class _Darts:
 def place_pillars(config: MazeConfig, rng) -> jax.Array:
     """Pillar centres (N, 2) obeying the spacing and clearance rules (dart throwing)."""
     n = config.num_pillars
+    if n == 0:
+        return jnp.zeros((0, 2))
     limit = config.arena / 2 - config.pillar_size / 2
     keep_out = np.concatenate([np.zeros((1, 2)), config.corners])
     keep_out_radius = config.clearance + config.pillar_size / math.sqrt(2)
