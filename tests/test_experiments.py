@@ -159,8 +159,10 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     assert (tmp_path / "curve.png").stat().st_size > 0
 
 
-def test_the_oracle_reads_the_goals_bearing_from_the_world_frame_task_input():
+def test_the_oracle_reads_the_goals_bearing_from_either_frames_task_input():
     import jax.numpy as jnp
     # robot at (1, 0) facing +x, target at the origin: behind it; facing +y: to its left
     assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 1.0, 0.0]))) == pytest.approx(0.0)
     assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 0.0, 1.0]))) == pytest.approx(1.0)
+    robot_frame = jnp.array([0.0, 2.0, 0.0, 1.0])  # the goal 2 m to the left
+    assert float(oracle_hl.bearing_sin(robot_frame, "robot")) == pytest.approx(1.0)

@@ -107,6 +107,16 @@ def test_a_robot_frame_free_space_maze_policy_moved_to_the_cliff_is_told_of_its_
         evaluation.on("cliff")
 
 
+def test_an_evaluation_moves_a_maze_policy_into_an_open_arena_and_back(runs):
+    evaluation = evaluate.Evaluation(runs["maze"])
+    open_arena = evaluation.on(pillars=0)
+    assert open_arena.config.pillars == 0 and open_arena.trainer.task.pillars.size == 0
+    assert open_arena.on("goal").config.pillars == 0  # a move keeps the arena
+    with pytest.raises(ValueError, match="takes 4 task inputs"):  # not "--pillars 0: ..."
+        open_arena.on("cliff")
+    assert len(open_arena.on(pillars=40).trainer.task.pillars) == 40
+
+
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
     train.main(["--resume", str(split), "--iterations", "2"])
@@ -338,6 +348,8 @@ INVALID_TRAIN = [
     (["--seed", "-1"], "--seed -1 must be zero or positive"),
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
     (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),
+    (["--task", "cliff", "--pillars", "0"], "the cliff task has no pillars"),
+    (["--task", "goal", "--pillars", "-1"], "--pillars -1 must not be negative"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
     (["--ll-from", "nowhere"], "nowhere does not exist; give a run directory or checkpoint"),
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),
@@ -361,9 +373,11 @@ def test_resume_refuses_options_that_would_change_the_run(runs):
 
 
 def test_every_field_that_shapes_the_program_reaches_the_trainer():
-    changed = trainer.TrainConfig(task="goal", task_frame="robot", max_steps=30, seed=5)
+    changed = trainer.TrainConfig(task="goal", task_frame="robot", max_steps=30, seed=5,
+                                  pillars=3)
     built = trainer.trainer_for(changed)
     assert built.task.config.task_frame == "robot" and built.task.max_steps == 30
+    assert built.task.config.num_pillars == len(built.task.pillars) == 3
     assert built.config.program == changed.program and built.config.seed == 0
 
 

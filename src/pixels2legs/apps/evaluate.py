@@ -3,10 +3,10 @@
 CHECKPOINT is a run directory (its latest checkpoint), ``RUN_DIR/checkpoints/<iteration>``, or
 the name of a policy shipped with the package (``python -m pixels2legs.evaluate cliff``).
 Runs the unperturbed policy for ``--episodes`` episodes (of the run's length, or ``--max-steps``)
-on worlds drawn from ``--seed`` (not the training worlds), prints mean and std return, success
-rate (the goal reached, or for cliff and maze the whole episode survived), fall, off-cliff and
-collision rates, writes them as JSON and draws a top view of the first episodes' paths with a
-dot at every HL decision.
+on worlds drawn from ``--seed`` (not the training worlds; maze tasks: among ``--pillars``),
+prints mean and std return, success rate (the goal reached, or for cliff and maze the whole
+episode survived), fall, off-cliff and collision rates, writes them as JSON and draws a top view
+of the first episodes' paths with a dot at every HL decision.
 """
 
 from __future__ import annotations
@@ -31,6 +31,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--seed", type=int, default=EVALUATION_SEED)
     parser.add_argument("--max-steps", type=int, default=None,
                         help="LL steps per episode (default: the run's own)")
+    parser.add_argument("--pillars", type=int, default=None, metavar="N",
+                        help="maze tasks: among N pillars (default: the run's own; the "
+                             "task's is 40)")
     parser.add_argument("--out", type=Path, default=None,
                         help="PNG path (default: <run>/evaluation-<iteration>.png)")
     args = parser.parse_args(argv)
@@ -45,12 +48,15 @@ def main(argv=None) -> None:
     args = parse_args(argv)
     compile_cache.enable()
     try:
-        evaluation = Evaluation(args.checkpoint).on(max_steps=args.max_steps)
+        evaluation = Evaluation(args.checkpoint).on(max_steps=args.max_steps,
+                                                    pillars=args.pillars)
     except ValueError as error:
         sys.exit(f"pixels2legs.evaluate: error: {error}")
     episodes = evaluation.run(args.episodes, args.seed)
     result = {"checkpoint": str(args.checkpoint), "iteration": evaluation.iteration,
               **summarize(evaluation.config.task, episodes)}
+    if evaluation.config.pillars is not None:
+        result["pillars"] = evaluation.config.pillars
     out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}.png"
     worlds.draw_paths(evaluation, episodes, out)
     out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")

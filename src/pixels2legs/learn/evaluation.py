@@ -43,15 +43,19 @@ class Evaluation:
         self.params = params
         self.normalizer = ars.normalizer(obs)
 
-    def on(self, task: str | None = None, max_steps: int | None = None) -> Evaluation:
-        """This policy on ``task`` with episodes of ``max_steps`` LL steps (each defaulting to
-        the checkpoint's own); refuses a task the policy's inputs do not fit."""
+    def on(self, task: str | None = None, max_steps: int | None = None,
+           pillars: int | None = None) -> Evaluation:
+        """This policy on ``task`` with episodes of ``max_steps`` LL steps among ``pillars``
+        pillars (each defaulting to the checkpoint's own); refuses a task the policy's inputs
+        do not fit."""
         own = self.config
         task = task or own.task
         maze_like = has_task_frame(task)  # the check below says why these fall back
         config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
                                      task_frame=own.task_frame if maze_like else "world",
-                                     hl_start=own.hl_start if maze_like else "fresh")
+                                     hl_start=own.hl_start if maze_like else "fresh",
+                                     pillars=(pillars if pillars is not None else own.pillars)
+                                     if maze_like else None)
         if config == own:
             return self
         moved = copy.copy(self)

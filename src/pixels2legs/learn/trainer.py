@@ -46,6 +46,7 @@ class TrainConfig:
     finetune_ll: bool = False  # train the loaded LL instead of freezing it
     task_frame: str = "world"  # axes of the HL's task input, where the task has one
     hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
+    pillars: int | None = None  # pillars in a maze task's arena (None: the task's own)
 
     def __post_init__(self):
         if self.task not in tasks.names():
@@ -61,10 +62,20 @@ class TrainConfig:
                                    ("checkpoint every", self.checkpoint_every, 1)):
             if value < least:
                 raise ValueError(f"{name} {value} must be at least {least}")
+        self._check_pillars()
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
         self._check_hl_start()
         optimizers.check(self.ars.optimizer)
+
+    def _check_pillars(self) -> None:
+        if self.pillars is None:
+            return
+        if not has_task_frame(self.task):
+            raise ValueError(f"--pillars {self.pillars}: the {self.task} task has no pillars; "
+                             "leave --pillars out")
+        if self.pillars < 0:
+            raise ValueError(f"--pillars {self.pillars} must not be negative (0: an open arena)")
 
     def _check_hl_start(self) -> None:
         if self.hl_start not in hl_rule.HL_STARTS:
@@ -82,8 +93,9 @@ class TrainConfig:
             raise ValueError(f"--hl-start {self.hl_start} steers in a latent of at least 2 "
                              f"dimensions; this run has {self.policy.latent_dim}")
 
+    # the parts of a config that shape the compiled program
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
-                      "task_frame")  # the parts of a config that shape the compiled program
+                      "task_frame", "pillars")
 
     @property
     def program(self) -> tuple:
@@ -128,13 +140,15 @@ def has_task_frame(name: str) -> bool:
 
 
 def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int,
-              task_frame: str = "world") -> tasks.Task:
+              task_frame: str = "world", pillars: int | None = None) -> tasks.Task:
     """The task with its episode length, the camera resolution the policy reads and, where it
-    has a task input, that input's frame."""
+    has a task input, that input's frame and the number of pillars (None: the task's own)."""
     cam = dataclasses.replace(tasks.default_config(name).camera,
                               resolution=policy_config.resolution)
-    frame = {"task_frame": task_frame} if has_task_frame(name) else {}
-    return tasks.make(name, max_steps=max_steps, camera=cam, **frame)
+    maze_settings = {"task_frame": task_frame} if has_task_frame(name) else {}
+    if pillars is not None:
+        maze_settings["num_pillars"] = pillars
+    return tasks.make(name, max_steps=max_steps, camera=cam, **maze_settings)
 
 
 class Trainer:
@@ -149,7 +163,8 @@ class Trainer:
                  devices: int | None = None, xla: str = xla_options.DEFAULT):
         self.config = config
         self.compiler_options = xla_options.compiler_options(xla)
-        self.task = make_task(config.task, config.policy, config.max_steps, config.task_frame)
+        self.task = make_task(config.task, config.policy, config.max_steps, config.task_frame,
+                              config.pillars)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.strategy = optimizers.make(config.ars)
