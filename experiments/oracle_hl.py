@@ -8,7 +8,7 @@ The rule is ``pixels2legs.learn.hl_rule.Rule`` with its straight command ``(forw
 and its left turn along the latent's second axis: ``(forward, clip(straight + clip(gain * (left
 - right) + goal_gain * sin(bearing))))``, held for 50 LL steps; free space on a side is the mean
 depth of that half's upper rows, and the bearing is the goal's (the origin's in maze traversal)
-from the robot's heading, computed from the task input's raw world-frame values. (Runs before
+from the robot's heading, read from the raw task input (either frame). (Runs before
 2026-12-20 clipped ``straight + gain * (left - right)`` first, then added the goal term.)
 A high return means the design (LL, camera, HL rate, footprint) allows avoidance and ARS has
 not found it; a low one means the design stops it. Prints the mean return and how episodes end.
@@ -25,9 +25,11 @@ from pixels2legs.learn import hl_rule, policy
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 
-def bearing_sin(task_obs):
-    """sin of the target's bearing from the robot's heading, from the world-frame task input
-    (robot minus target, cos yaw, sin yaw)."""
+def bearing_sin(task_obs, frame: str = "world"):
+    """sin of the target's bearing from the robot's heading, from the task input: in the world
+    frame (robot minus target, cos yaw, sin yaw), or in the robot frame, which holds it."""
+    if frame == "robot":
+        return task_obs[3]
     offset = -task_obs[:2]
     return (task_obs[2] * offset[1] - task_obs[3] * offset[0]) / (
         jnp.linalg.norm(offset) + 1e-6)
@@ -36,9 +38,11 @@ def bearing_sin(task_obs):
 def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
     """``evaluation`` whose HL is ``rule`` (shortest duration)."""
     hierarchy = evaluation.trainer.hierarchy
+    frame = evaluation.config.task_frame
 
     def think(params, norm, walker):
-        command = rule.command(hierarchy.task.depth(walker.env), bearing_sin(walker.env.task_obs))
+        command = rule.command(hierarchy.task.depth(walker.env),
+                               bearing_sin(walker.env.task_obs, frame))
         return policy.HighOutput(command, jnp.float32(-1.0))
 
     hierarchy.think = think
@@ -58,8 +62,6 @@ def main(argv=None) -> None:
     parser.add_argument("--episodes", type=int, default=32)
     args = parser.parse_args(argv)
     evaluation = Evaluation(args.checkpoint).on(args.task)
-    if evaluation.config.task_frame != "world":
-        raise SystemExit("oracle_hl.py reads world-frame task inputs; use a world-frame run")
     rule = hl_rule.Rule(straight=(args.forward, args.straight), left_turn=(0.0, 1.0),
                         gain=args.gain, goal_gain=args.goal_gain)
     evaluation = with_oracle(evaluation, rule)

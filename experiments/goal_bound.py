@@ -1,0 +1,82 @@
+"""How many goals can an LL reach at all? An upper bound for goal finding with a given LL.
+
+    python experiments/goal_bound.py maze --episodes 32
+
+The LL of ``CHECKPOINT`` (a maze or goal checkpoint, or a shipped policy: ``maze`` holds the
+shipped cliff LL) is first held at every command of an 11 x 11 grid for 2 s from standing: its
+fastest straight walk and fastest turns. Then the free-space rule (``hl_rule.Rule``, calibrated
+on that LL) drives it with a strong turn towards the goal in the goal-finding arena without
+pillars, and with the usual rule among the pillars. Without pillars nothing but the LL's speed,
+turning and balance stops it: its success there bounds what any HL can reach with that LL.
+``--scales`` asks whether the LL turns faster when its weights on the command grow (as a larger
+command would make it).
+Prints one JSON line per measurement.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+import jax.numpy as jnp
+import numpy as np
+
+import oracle_hl
+from pixels2legs.envs import maze
+from pixels2legs.learn import hl_rule, walks
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
+
+PILLARS = maze.MazeConfig().num_pillars  # the goal-finding arena's own
+
+
+def grid_summary(evaluation: Evaluation, scale: float = 1.0) -> dict:
+    """The LL's fastest straight walk and its fastest turns over a grid of held commands, its
+    weights on the command multiplied by ``scale`` (a wider command range)."""
+    hierarchy = evaluation.trainer.hierarchy
+    dim = hierarchy.policy.command_dim
+    commands = walks.command_grid(hl_rule.CALIBRATION_GRID, dim)
+    kernel = jnp.asarray(evaluation.params["low"]["kernel"])
+    params = {**evaluation.params, "low": {"kernel": kernel.at[:dim].multiply(scale)}}
+    held = walks.hold_commands(hierarchy, params, evaluation.normalizer, commands,
+                               hl_rule.CALIBRATION_SECONDS)
+    seconds = hl_rule.CALIBRATION_SECONDS
+    turn = np.angle(np.exp(1j * held.yaw[:, -1])) / seconds
+    forward = held.xy[:, -1, 0] / seconds
+    upright = held.height.min(axis=1) > hl_rule.UPRIGHT_HEIGHT
+    straight = upright & (np.abs(turn) * seconds < hl_rule.STRAIGHT_TURN)
+    return {"command_scale": scale, "commands": len(commands), "upright": int(upright.sum()),
+            "straight_speed": float(forward[straight].max()) if straight.any() else 0.0,
+            "left_turn_rate": float(turn[upright].max()),
+            "right_turn_rate": float(turn[upright].min())}
+
+
+def rule_on(evaluation: Evaluation, pillars: int, rule: hl_rule.Rule, episodes: int) -> dict:
+    driven = oracle_hl.with_oracle(evaluation.on("goal", pillars=pillars), rule)
+    return {"task": "goal", "pillars": pillars, "gain": rule.gain, "goal_gain": rule.goal_gain,
+            **summarize("goal", driven.run(episodes, EVALUATION_SEED))}
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", nargs="?", default="maze",
+                        help="a maze or goal checkpoint, or a shipped policy (default: maze)")
+    parser.add_argument("--episodes", type=int, default=32)
+    parser.add_argument("--goal-gain", type=float, default=3.0,
+                        help="the rule's turn towards the goal without pillars")
+    parser.add_argument("--scales", type=float, nargs="+", default=[1.0],
+                        help="also measure the grid with the LL's command weights scaled")
+    args = parser.parse_args(argv)
+    evaluation = Evaluation(args.checkpoint).on("goal", pillars=PILLARS)
+    for scale in args.scales:
+        print(json.dumps({"checkpoint": args.checkpoint, **grid_summary(evaluation, scale)}),
+              flush=True)
+    rule = hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
+                             evaluation.normalizer)
+    for pillars, gain, goal_gain in ((0, 0.0, args.goal_gain), (PILLARS, rule.gain, 1.0)):
+        rule = dataclasses.replace(rule, gain=gain, goal_gain=goal_gain)
+        print(json.dumps(rule_on(evaluation, pillars, rule, args.episodes)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
