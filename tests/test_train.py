@@ -115,6 +115,8 @@ def test_an_evaluation_moves_a_maze_policy_into_an_open_arena_and_back(runs):
     with pytest.raises(ValueError, match="takes 4 task inputs"):  # not "--pillars 0: ..."
         open_arena.on("cliff")
     assert len(open_arena.on(pillars=40).trainer.task.pillars) == 40
+    with pytest.raises(ValueError, match="the cliff task has no pillars"):
+        evaluate.Evaluation(runs["cliff"]).on(pillars=3)
 
 
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
@@ -350,6 +352,7 @@ INVALID_TRAIN = [
     (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),
     (["--task", "cliff", "--pillars", "0"], "the cliff task has no pillars"),
     (["--task", "goal", "--pillars", "-1"], "--pillars -1 must not be negative"),
+    (["--task", "goal", "--pillars", "500"], "500 pillars 1.2 m apart do not fit the 13.0 m"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
     (["--ll-from", "nowhere"], "nowhere does not exist; give a run directory or checkpoint"),
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),

@@ -32,8 +32,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--max-steps", type=int, default=None,
                         help="LL steps per episode (default: the run's own)")
     parser.add_argument("--pillars", type=int, default=None, metavar="N",
-                        help="maze tasks: among N pillars (default: the run's own; the "
-                             "task's is 40)")
+                        help="maze tasks: among N pillars (default: the run's own)")
     parser.add_argument("--out", type=Path, default=None,
                         help="PNG path (default: <run>/evaluation-<iteration>.png)")
     args = parser.parse_args(argv)

@@ -51,11 +51,12 @@ class Evaluation:
         own = self.config
         task = task or own.task
         maze_like = has_task_frame(task)  # the check below says why these fall back
+        if pillars is None:
+            pillars = own.pillars if maze_like else None
         config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
                                      task_frame=own.task_frame if maze_like else "world",
                                      hl_start=own.hl_start if maze_like else "fresh",
-                                     pillars=(pillars if pillars is not None else own.pillars)
-                                     if maze_like else None)
+                                     pillars=pillars)
         if config == own:
             return self
         moved = copy.copy(self)

@@ -85,7 +85,8 @@ def flags() -> list[Flag]:
                "world, the paper's reading, or robot (the target ahead and to the left)")),
         F("--pillars", ("pillars",),
           dict(type=int, metavar="N", help="pillars in the maze tasks' arena (default: the "
-               "task's 40); 0 is an open arena, a first stage for --ll-from (not the paper's)"),
+               f"task's {maze.MazeConfig.num_pillars}); 0 is an open arena, a first stage for "
+               "--ll-from (not the paper's)"),
           optional=True),
         F("--hl-start", ("hl_start",),
           dict(choices=hl_rule.HL_STARTS, help="fresh: a random HL (the paper's); free-space "
