@@ -20,11 +20,10 @@ import dataclasses
 import json
 
 import jax.numpy as jnp
-import numpy as np
 
 import oracle_hl
 from pixels2legs.envs import maze
-from pixels2legs.learn import hl_rule, walks
+from pixels2legs.learn import hl_rule
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 PILLARS = maze.MazeConfig().num_pillars  # the goal-finding arena's own
@@ -34,21 +33,17 @@ def grid_summary(evaluation: Evaluation, scale: float = 1.0) -> dict:
     """The LL's fastest straight walk and its fastest turns over a grid of held commands, its
     weights on the command multiplied by ``scale`` (a wider command range)."""
     hierarchy = evaluation.trainer.hierarchy
-    dim = hierarchy.policy.command_dim
-    commands = walks.command_grid(hl_rule.CALIBRATION_GRID, dim)
     kernel = jnp.asarray(evaluation.params["low"]["kernel"])
-    params = {**evaluation.params, "low": {"kernel": kernel.at[:dim].multiply(scale)}}
-    held = walks.hold_commands(hierarchy, params, evaluation.normalizer, commands,
-                               hl_rule.CALIBRATION_SECONDS)
+    command_rows = kernel.at[:hierarchy.policy.command_dim]
+    params = {**evaluation.params, "low": {"kernel": command_rows.multiply(scale)}}
+    held = hl_rule.calibration_walks(hierarchy, params, evaluation.normalizer)
+    turn, forward, upright, straight = hl_rule.outcomes(held)
     seconds = hl_rule.CALIBRATION_SECONDS
-    turn = np.angle(np.exp(1j * held.yaw[:, -1])) / seconds
-    forward = held.xy[:, -1, 0] / seconds
-    upright = held.height.min(axis=1) > hl_rule.UPRIGHT_HEIGHT
-    straight = upright & (np.abs(turn) * seconds < hl_rule.STRAIGHT_TURN)
-    return {"command_scale": scale, "commands": len(commands), "upright": int(upright.sum()),
-            "straight_speed": float(forward[straight].max()) if straight.any() else 0.0,
-            "left_turn_rate": float(turn[upright].max()),
-            "right_turn_rate": float(turn[upright].min())}
+    return {"command_scale": scale, "commands": len(held.commands),
+            "upright": int(upright.sum()),
+            "straight_speed": float(forward[straight].max()) / seconds if straight.any() else 0.0,
+            "left_turn_rate": float(turn[upright].max()) / seconds,
+            "right_turn_rate": float(turn[upright].min()) / seconds}
 
 
 def rule_on(evaluation: Evaluation, pillars: int, rule: hl_rule.Rule, episodes: int) -> dict:

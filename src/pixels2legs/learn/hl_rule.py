@@ -61,19 +61,31 @@ def free_space_difference(image):
     return jnp.mean(upper[:, : cols // 2]) - jnp.mean(upper[:, cols // 2:])
 
 
-def calibrate(hierarchy, params, normalizer, goal_gain: float = 0.0) -> Rule:
-    """The rule for ``params``' LL: its straight command and left-turn direction, measured."""
+def calibration_walks(hierarchy, params, normalizer) -> walks.LatentWalks:
+    """``params``' LL held at every command of the calibration grid, from standing."""
     commands = walks.command_grid(CALIBRATION_GRID, hierarchy.policy.command_dim)
-    held = walks.hold_commands(hierarchy, params, normalizer, commands, CALIBRATION_SECONDS)
-    turn = np.angle(np.exp(1j * held.yaw[:, -1]))  # heading change, wrapped to (-pi, pi]
+    return walks.hold_commands(hierarchy, params, normalizer, commands, CALIBRATION_SECONDS)
+
+
+def outcomes(held: walks.LatentWalks):
+    """Per held command: (heading change wrapped to (-pi, pi], forward distance in m, whether
+    it stayed upright, whether it walked straight upright)."""
+    turn = np.angle(np.exp(1j * held.yaw[:, -1]))
     forward = held.xy[:, -1, 0]
     upright = held.height.min(axis=1) > UPRIGHT_HEIGHT
+    return turn, forward, upright, upright & (np.abs(turn) < STRAIGHT_TURN)
+
+
+def calibrate(hierarchy, params, normalizer, goal_gain: float = 0.0) -> Rule:
+    """The rule for ``params``' LL: its straight command and left-turn direction, measured."""
+    held = calibration_walks(hierarchy, params, normalizer)
+    commands = held.commands
+    turn, forward, upright, straight = outcomes(held)
     if upright.sum() < 3:
         raise ValueError("the LL falls under almost every command; --hl-start free-space needs "
                          "an LL that walks (--ll-from a trained run)")
     design = np.concatenate([np.ones((len(commands), 1)), commands], axis=1)[upright]
     slope = np.linalg.lstsq(design, turn[upright], rcond=None)[0][1:]
-    straight = upright & (np.abs(turn) < STRAIGHT_TURN)
     candidates = np.flatnonzero(straight) if straight.any() else np.flatnonzero(upright)
     best = candidates[np.argmax(forward[candidates])]
     left = slope / max(np.linalg.norm(slope), 1e-9)
