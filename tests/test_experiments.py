@@ -16,6 +16,7 @@ sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import best_member  # noqa: E402
 import common  # noqa: E402
 import hl_period  # noqa: E402
+import map_oracle  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
 
@@ -166,3 +167,17 @@ def test_the_oracle_reads_the_goals_bearing_from_either_frames_task_input():
     assert float(oracle_hl.bearing_sin(jnp.array([1.0, 0.0, 0.0, 1.0]))) == pytest.approx(1.0)
     robot_frame = jnp.array([0.0, 2.0, 0.0, 1.0])  # the goal 2 m to the left
     assert float(oracle_hl.bearing_sin(robot_frame, "robot")) == pytest.approx(1.0)
+
+
+def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one():
+    import jax.numpy as jnp
+    field = map_oracle.Field(reach=1.5, push=0.6)
+    goal, xy = jnp.array([5.0, 0.0]), jnp.zeros(2)
+    pillar_left_ahead = jnp.array([[0.8, 0.3]])
+    free = map_oracle.desired_direction(xy, goal, jnp.array([[-5.0, -5.0]]), 6.5, field)
+    dodged = map_oracle.desired_direction(xy, goal, pillar_left_ahead, 6.5, field)
+    assert float(free[1]) == pytest.approx(0.0, abs=1e-6)
+    assert float(dodged[1]) < 0.0  # turns right, away from the pillar on its left
+    near = map_oracle.potential(jnp.array([0.5, 0.3]), goal, pillar_left_ahead, 6.5, field)
+    far = map_oracle.potential(jnp.array([0.5, -1.5]), goal, pillar_left_ahead, 6.5, field)
+    assert float(near) > float(far)
