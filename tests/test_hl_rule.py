@@ -8,8 +8,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs.learn import ars, hl_rule, policy, walks
-from pixels2legs.learn.runs import HL_START_FILE, fresh_state
+from pixels2legs.learn import ars, checkpoints, hl_rule, policy, walks
+from pixels2legs.learn.runs import HL_START_FILE, HL_START_STATE, fresh_state
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 SMALL_ARS = ars.ARSConfig(directions=2, top=1, episodes=1)
@@ -84,6 +84,17 @@ def test_a_free_space_start_replaces_the_hl_and_freezes_the_task_statistics(
     dim = trainer.task.task_obs_dim
     assert np.all(np.asarray(cloned.obs_frozen[:dim])) and np.all(cloned.obs.count[:dim] > 1)
     np.testing.assert_array_equal(cloned.obs.mean[dim:], state.obs.mean[dim:])
+    # a run started before starts were saved clones again and keeps its report
+    checkpoints.save_config_dict(tmp_path, config.to_dict())
+    (tmp_path / HL_START_STATE).unlink()
+    fresh_state(dataclasses.replace(config, hl_start="free-space"), trainer, tmp_path)
+    assert json.loads((tmp_path / HL_START_FILE).read_text()) == report
+    assert (tmp_path / HL_START_STATE).exists()
+    # a run of that config reuses its saved clone (scoring the untrained seed, a resume)
+    monkeypatch.setattr(hl_rule, "cloned_start", None)  # cloning again would fail
+    again = fresh_state(dataclasses.replace(config, hl_start="free-space"), trainer, tmp_path)
+    for a, b in zip(jax.tree.leaves(again), jax.tree.leaves(cloned)):
+        np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("changes, problem", [

@@ -209,9 +209,12 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
 
 def starting_states(members: Members) -> tuple[list[int], ars.ARSState]:
     """Every seed's starting policy (each member of that seed starts from it), stacked."""
-    seeds = sorted({c.seed for c in members.configs})
-    first = {seed: next(c for c in members.configs if c.seed == seed) for seed in seeds}
-    return seeds, stack([runs.fresh_state(first[seed], members.trainer) for seed in seeds])
+    first: dict[int, tuple] = {}  # seed: its first member's (config, run directory)
+    for config, run_dir in zip(members.configs, members.run_dirs):
+        first.setdefault(config.seed, (config, run_dir))
+    seeds = sorted(first)
+    return seeds, stack([runs.fresh_state(config, members.trainer, run_dir)
+                         for config, run_dir in map(first.get, seeds)])
 
 
 def score_members(members: Members, episodes: int, seed: int = evaluation.EVALUATION_SEED

@@ -10,12 +10,15 @@ import time
 from pathlib import Path
 
 import jax
+import jax.numpy as jnp
+import numpy as np
 
 from pixels2legs.learn import ars, checkpoints, hl_rule, hosts, pretrained, progress
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 
 HL_START_FILE = "hl_start.json"  # how a --hl-start free-space run's HL was cloned
+HL_START_STATE = "hl_start.npz"  # that clone's starting policy, reused instead of cloning again
 
 
 @dataclasses.dataclass
@@ -79,6 +82,9 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
         return trainer.initial_state(config.seed)
     state = transfer_state(config, trainer)
     if config.hl_start == "free-space":
+        saved = saved_start(run_dir, state) if run_dir is not None else None
+        if saved is not None:
+            return saved
         began = time.perf_counter()
         state, report = hl_rule.cloned_start(trainer, state, config.seed)
         report["seconds"] = round(time.perf_counter() - began, 1)
@@ -86,9 +92,38 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
               f"{_rounded(report['straight'])}, left turn {_rounded(report['left_turn'])}, fit "
               f"error {report['loss_before']:.3f} -> {report['loss_after']:.4f} on "
               f"{report['views']} views", flush=True)
-        if run_dir is not None:
-            checkpoints.write_json(run_dir / HL_START_FILE, report)
+        if run_dir is not None:  # a run started before the saved start keeps its report
+            if not (run_dir / checkpoints.CONFIG_FILE).exists():
+                checkpoints.write_json(run_dir / HL_START_FILE, report)
+            save_start(run_dir, state)
     return state
+
+
+def save_start(run_dir: Path, state: ars.ARSState) -> None:
+    """The cloned starting policy and its input statistics, atomically."""
+    if not hosts.primary():
+        return
+    run_dir.mkdir(parents=True, exist_ok=True)
+    temporary = run_dir / (HL_START_STATE + ".tmp.npz")
+    np.savez(temporary, theta=state.theta, count=state.obs.count, mean=state.obs.mean,
+             m2=state.obs.m2, obs_frozen=state.obs_frozen)
+    temporary.replace(run_dir / HL_START_STATE)
+
+
+def saved_start(run_dir: Path, state: ars.ARSState) -> ars.ARSState | None:
+    """``state`` with the run's saved cloned start, where the run (its config) and a start of
+    the same shapes are on disk; None where the HL must be cloned."""
+    path = run_dir / HL_START_STATE
+    if not (run_dir / checkpoints.CONFIG_FILE).exists() or not path.exists():
+        return None
+    with np.load(path) as saved:
+        arrays = {name: jnp.asarray(saved[name]) for name in saved.files}
+    expected = {"theta": state.theta, "count": state.obs.count, "obs_frozen": state.obs_frozen}
+    if any(arrays.get(k, np.empty(0)).shape != v.shape for k, v in expected.items()):
+        return None
+    return state.replace(theta=arrays["theta"], obs_frozen=arrays["obs_frozen"],
+                         obs=ars.RunningStats(count=arrays["count"], mean=arrays["mean"],
+                                              m2=arrays["m2"]))
 
 
 def _rounded(values) -> str:
