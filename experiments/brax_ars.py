@@ -247,15 +247,23 @@ def main() -> None:
     exp.add_tables({TASK: rows}, **shared)
 
 
+def say(line: str) -> None:
+    """A progress line, at once: a call cut short still shows how far it got."""
+    print(f"brax_ars: {line}", flush=True)
+
+
 def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
     options = brax_options(size, exp.args)
     timesteps, calibration = brax_timesteps(exp, options)
     exp.commands.append(f"brax.training.agents.ars.runs.train(BraxTask({TASK}), "
                         f"num_timesteps={timesteps}, "
                         + ", ".join(f"{k}={v}" for k, v in options.items()) + ")")
+    say(f"brax ARS: {timesteps} env steps planned ({calibration})")
     brax = brax_run(timesteps, options)
     brax["envs_per_iteration"] = 2 * size["directions"]
+    say(f"brax ARS trained: {brax['walltime_s']:.0f} s of brax's walltime")
     run, ours = train_ours(exp)
+    say(f"ours trained: {ours['iterations']} iterations; scoring both")
     our_episodes = score_ours(run, size)
     brax_scored = score_brax(brax["make_policy"], brax["params"], size)
     same = np.array_equal(np.asarray(our_episodes.world.geom_pos)[0], brax_scored[3])

@@ -17,7 +17,7 @@ snapshot() {
 ( while sleep 30; do snapshot; done ) & SNAP=$!
 finish() { kill $SNAP 2>/dev/null; snapshot; }
 trap finish EXIT
-quiet() { grep -v -i -E 'warp|^\s*$|it/s\]$'; }
+quiet() { grep --line-buffered -v -i -E 'warp|^\s*$|it/s\]$'; }
 # sweep_and_score DIR TAG MINUTES TRAIN_S SCORE_S [SWEEP ARGS...]: begin the sweep DIR with those
 # args, or resume it, for MINUTES of training within TRAIN_S seconds; then score every member at
 # the iteration they reached within SCORE_S. Logs and tables go into $OUT, their names ending TAG.
