@@ -1,14 +1,16 @@
 """Is goal finding among the pillars possible with a given LL, for an HL that knows the map?
 
-    python experiments/map_oracle.py CHECKPOINT --pillars 40 20 10 --episodes 32
+    python experiments/map_oracle.py CHECKPOINT --pillars 40 20 10 --episodes 32 [--plan]
 
 An HL that is told where every pillar is steers the checkpoint's LL by a potential field: the
 unit vector to the goal plus a push away from each pillar within ``--reach`` m (``--push`` over
 the squared distance) and from the walls; the LL gets ``straight + clip(gain * heading error)
-* left_turn`` (the rule of ``hl_rule.calibrate`` for that LL) every 50 LL steps. No camera,
-no learning: where this HL fails, an HL that reads the depth image will hardly succeed, and
-the limit is the LL's turning against the pillars' density, not avoidance from pixels. Prints
-one JSON line per pillar count (``pixels2legs.learn.evaluation.summarize``).
+* left_turn`` (the rule of ``hl_rule.calibrate`` for that LL) every 50 LL steps. With
+``--plan`` it tries each of the LL's upright moves of the calibration grid 0.6 s ahead instead
+and takes the one that ends lowest in a potential, facing the goal, clear of the footprint
+check. No camera, no learning: where this HL fails, an HL that reads the depth image will
+hardly succeed, and the limit is the LL's turning against the pillars' density, not avoidance
+from pixels. Prints one JSON line per pillar count (``pixels2legs.learn.evaluation.summarize``).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 class Field:
     reach: float = 1.5  # m within which a pillar or wall pushes
     push: float = 0.6  # strength of the push (m), over the squared distance
-    gain: float = 2.0  # turn command per radian of heading error
+    gain: float = 2.0  # field: turn command per radian of heading error; plan: weight on facing
 
 
 def wall_push(xy, half: float, field: Field):
@@ -94,10 +96,14 @@ def steady_moves(evaluation: Evaluation) -> Moves:
                  ahead[upright] / seconds, left[upright] / seconds)
 
 
+PILLAR_CLEARANCE = 0.45  # m from a pillar's centre where the footprint may touch it
+WALL_CLEARANCE = 0.35  # m from a wall where it may (the footprint's half length)
+
+
 def potential(xy, goal, pillars, half: float, field: Field):
     """Distance to the goal plus a barrier near each pillar and wall within reach."""
-    gaps = jnp.concatenate([jnp.linalg.norm(pillars - xy, axis=1) - 0.45,
-                            half - jnp.abs(xy) - 0.35])
+    gaps = jnp.concatenate([jnp.linalg.norm(pillars - xy, axis=1) - PILLAR_CLEARANCE,
+                            half - jnp.abs(xy) - WALL_CLEARANCE])
     barrier = jnp.where(gaps < field.reach, field.push / jnp.maximum(gaps, 0.02), 0.0)
     return jnp.linalg.norm(goal - xy) + jnp.sum(barrier)
 
@@ -132,6 +138,16 @@ def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: fl
     return evaluation
 
 
+def steering(base: Evaluation, field: Field, plan: bool):
+    """(the function that gives an evaluation its map-aware HL, what it was calibrated to)."""
+    if plan:
+        moves = steady_moves(base)
+        return (lambda e: with_planner(e, moves, field)), {"moves": int(len(moves.commands))}
+    rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
+    return (lambda e: with_map(e, rule, field)), {"straight": rule.straight,
+                                                   "left_turn": rule.left_turn}
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", nargs="?", default="maze",
@@ -147,14 +163,11 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     field = Field(reach=args.reach, push=args.push, gain=args.gain)
     base = Evaluation(args.checkpoint).on("goal")
-    rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
-    moves = steady_moves(base) if args.plan else None
+    steer, described = steering(base, field, args.plan)
     for pillars in args.pillars:
-        moved = base.on("goal", pillars=pillars)
-        driven = with_planner(moved, moves, field) if args.plan else with_map(moved, rule, field)
+        driven = steer(base.on("goal", pillars=pillars))
         print(json.dumps({"checkpoint": args.checkpoint, "pillars": pillars, "plan": args.plan,
-                          **dataclasses.asdict(field), "straight": rule.straight,
-                          "left_turn": rule.left_turn,
+                          **dataclasses.asdict(field), **described,
                           **summarize("goal", driven.run(args.episodes, EVALUATION_SEED))}),
               flush=True)
 
