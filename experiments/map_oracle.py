@@ -23,8 +23,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+import oracle_hl
 from pixels2legs.envs import maze, robot
-from pixels2legs.learn import hl_rule, policy
+from pixels2legs.learn import hl_rule
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 
@@ -54,23 +55,17 @@ def desired_direction(xy, goal, pillars, half: float, field: Field):
 
 def with_map(evaluation: Evaluation, rule: hl_rule.Rule, field: Field):
     """``evaluation`` whose HL steers by the field (shortest duration)."""
-    hierarchy = evaluation.trainer.hierarchy
-    task = hierarchy.task
+    task = evaluation.trainer.hierarchy.task
     half = task.config.arena / 2
 
-    def think(params, norm, walker):
+    def command_of(walker):
         data, w = walker.env.data, walker.env.world
         xy, yaw = robot.trunk_xy(data), robot.trunk_yaw(data)
         wanted = desired_direction(xy, w.goal, w.geom_pos[task.pillars, :2], half, field)
         error = jnp.arctan2(wanted[1], wanted[0]) - yaw
-        error = jnp.arctan2(jnp.sin(error), jnp.cos(error))
-        turn = jnp.clip(field.gain * error, -1.0, 1.0)
-        command = jnp.clip(jnp.asarray(rule.straight) + turn * jnp.asarray(rule.left_turn),
-                           -1.0, 1.0)
-        return policy.HighOutput(command, jnp.float32(-1.0))
+        return rule.steer(field.gain * jnp.arctan2(jnp.sin(error), jnp.cos(error)))
 
-    hierarchy.think = think
-    return evaluation
+    return oracle_hl.with_hl(evaluation, command_of)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,13 +106,12 @@ def potential(xy, goal, pillars, half: float, field: Field):
 def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: float = 0.6):
     """``evaluation`` whose HL tries every move for ``horizon`` s ahead and takes the one that
     ends lowest in the potential, heading towards the goal, out of the pillars' reach."""
-    hierarchy = evaluation.trainer.hierarchy
-    task = hierarchy.task
+    task = evaluation.trainer.hierarchy.task
     half = task.config.arena / 2
     commands, turn = jnp.asarray(moves.commands), jnp.asarray(moves.turn)
     ahead, left = jnp.asarray(moves.ahead), jnp.asarray(moves.left)
 
-    def think(params, norm, walker):
+    def command_of(walker):
         data, w = walker.env.data, walker.env.world
         xy, yaw = robot.trunk_xy(data), robot.trunk_yaw(data)
         pillars = w.geom_pos[task.pillars, :2]
@@ -132,10 +126,9 @@ def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: fl
         cost = (jax.vmap(potential, (0, None, None, None, None))(end, w.goal, pillars, half,
                                                                  field)
                 - field.gain * horizon * facing + 100.0 * hit)
-        return policy.HighOutput(commands[jnp.argmin(cost)], jnp.float32(-1.0))
+        return commands[jnp.argmin(cost)]
 
-    hierarchy.think = think
-    return evaluation
+    return oracle_hl.with_hl(evaluation, command_of)
 
 
 def steering(base: Evaluation, field: Field, plan: bool):

@@ -35,18 +35,20 @@ def bearing_sin(task_obs, frame: str = "world"):
         jnp.linalg.norm(offset) + 1e-6)
 
 
+def with_hl(evaluation: Evaluation, command_of):
+    """``evaluation`` whose HL gives ``command_of(walker)`` at the shortest duration."""
+    def think(params, norm, walker):
+        return policy.HighOutput(command_of(walker), jnp.float32(-1.0))
+
+    evaluation.trainer.hierarchy.think = think
+    return evaluation
+
+
 def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
     """``evaluation`` whose HL is ``rule`` (shortest duration)."""
-    hierarchy = evaluation.trainer.hierarchy
-    frame = evaluation.config.task_frame
-
-    def think(params, norm, walker):
-        command = rule.command(hierarchy.task.depth(walker.env),
-                               bearing_sin(walker.env.task_obs, frame))
-        return policy.HighOutput(command, jnp.float32(-1.0))
-
-    hierarchy.think = think
-    return evaluation
+    task, frame = evaluation.trainer.hierarchy.task, evaluation.config.task_frame
+    return with_hl(evaluation, lambda walker: rule.command(
+        task.depth(walker.env), bearing_sin(walker.env.task_obs, frame)))
 
 
 def main(argv=None) -> None:

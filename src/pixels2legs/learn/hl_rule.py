@@ -48,7 +48,11 @@ class Rule:
 
     def command(self, image, bearing_sin=0.0):
         """The latent command for one depth image (rows x cols) and the target's bearing."""
-        offset = self.gain * free_space_difference(image) + self.goal_gain * bearing_sin
+        return self.steer(self.gain * free_space_difference(image)
+                          + self.goal_gain * bearing_sin)
+
+    def steer(self, offset):
+        """The latent command that turns by ``offset`` (clipped to [-1, 1]; + is left)."""
         turn = jnp.clip(offset, -1.0, 1.0)
         return jnp.clip(jnp.asarray(self.straight) + turn * jnp.asarray(self.left_turn),
                         -1.0, 1.0)
