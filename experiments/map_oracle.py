@@ -1,14 +1,16 @@
 """Is goal finding among the pillars possible with a given LL, for an HL that knows the map?
 
-    python experiments/map_oracle.py CHECKPOINT --pillars 40 20 10 --episodes 32 [--plan]
+    python experiments/map_oracle.py CHECKPOINT --pillars 40 20 10 --episodes 32 [--plan [geodesic]]
 
 An HL that is told where every pillar is steers the checkpoint's LL by a potential field: the
 unit vector to the goal plus a push away from each pillar within ``--reach`` m (``--push`` over
 the squared distance) and from the walls; the LL gets ``straight + clip(gain * heading error)
 * left_turn`` (the rule of ``hl_rule.calibrate`` for that LL) every 50 LL steps. With
 ``--plan`` it tries each of the LL's upright moves of the calibration grid 0.6 s ahead instead
-and takes the one that ends lowest in a potential, facing the goal, clear of the footprint
-check. No camera, no learning: where this HL fails, an HL that reads the depth image will
+and takes the one that ends clear of the footprint check and lowest in a cost: a local
+potential, facing the goal (``lookahead``), or the shortest distance to the goal around the
+pillars on a 0.2 m grid, also read 0.5 m further along the heading (``geodesic``: no dead
+ends). No camera, no learning: where this HL fails, an HL that reads the depth image will
 hardly succeed, and the limit is the LL's turning against the pillars' density, not avoidance
 from pixels. Prints one JSON line per pillar count (``pixels2legs.learn.evaluation.summarize``).
 """
@@ -103,39 +105,119 @@ def potential(xy, goal, pillars, half: float, field: Field):
     return jnp.linalg.norm(goal - xy) + jnp.sum(barrier)
 
 
+def move_ends(xy, yaw, moves: Moves, horizon: float):
+    """Where each move of ``moves`` ends after ``horizon`` s from ``xy``, and facing where."""
+    turn, ahead, left = (jnp.asarray(a) for a in (moves.turn, moves.ahead, moves.left))
+    mid_yaw = yaw + turn * horizon / 2
+    end = xy + horizon * jnp.stack([jnp.cos(mid_yaw) * ahead - jnp.sin(mid_yaw) * left,
+                                    jnp.sin(mid_yaw) * ahead + jnp.cos(mid_yaw) * left], 1)
+    return end, yaw + turn * horizon
+
+
 def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: float = 0.6):
     """``evaluation`` whose HL tries every move for ``horizon`` s ahead and takes the one that
     ends lowest in the potential, heading towards the goal, out of the pillars' reach."""
     task = evaluation.trainer.hierarchy.task
     half = task.config.arena / 2
-    commands, turn = jnp.asarray(moves.commands), jnp.asarray(moves.turn)
-    ahead, left = jnp.asarray(moves.ahead), jnp.asarray(moves.left)
 
-    def command_of(walker):
-        data, w = walker.env.data, walker.env.world
-        xy, yaw = robot.trunk_xy(data), robot.trunk_yaw(data)
-        pillars = w.geom_pos[task.pillars, :2]
-        mid_yaw = yaw + turn * horizon / 2
-        end = xy + horizon * jnp.stack([jnp.cos(mid_yaw) * ahead - jnp.sin(mid_yaw) * left,
-                                        jnp.sin(mid_yaw) * ahead + jnp.cos(mid_yaw) * left], 1)
-        end_yaw = yaw + turn * horizon
+    def cost_of(end, end_yaw, w):
         to_goal = w.goal - end
         facing = (jnp.cos(end_yaw) * to_goal[:, 0] + jnp.sin(end_yaw) * to_goal[:, 1]) / (
             jnp.linalg.norm(to_goal, axis=1) + 1e-6)
-        hit = jax.vmap(task.touches, (0, 0, None))(end, end_yaw, w)
-        cost = (jax.vmap(potential, (0, None, None, None, None))(end, w.goal, pillars, half,
+        pillars = w.geom_pos[task.pillars, :2]
+        return (jax.vmap(potential, (0, None, None, None, None))(end, w.goal, pillars, half,
                                                                  field)
-                - field.gain * horizon * facing + 100.0 * hit)
-        return commands[jnp.argmin(cost)]
+                - field.gain * horizon * facing)
+
+    return with_move_choice(evaluation, moves, cost_of, horizon)
+
+
+def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: float):
+    """``evaluation`` whose HL takes the move whose end ``cost_of(end, end_yaw, world)`` rates
+    lowest among those whose end is clear of the footprint check."""
+    task = evaluation.trainer.hierarchy.task
+    commands = jnp.asarray(moves.commands)
+
+    def command_of(walker):
+        data, w = walker.env.data, walker.env.world
+        end, end_yaw = move_ends(robot.trunk_xy(data), robot.trunk_yaw(data), moves, horizon)
+        hit = jax.vmap(task.touches, (0, 0, None))(end, end_yaw, w)
+        return commands[jnp.argmin(cost_of(end, end_yaw, w) + 100.0 * hit)]
 
     return oracle_hl.with_hl(evaluation, command_of)
 
 
-def steering(base: Evaluation, field: Field, plan: bool):
+PLANS = ("lookahead", "geodesic")
+CELL = 0.2  # m, side of a cell of the geodesic map
+FAR = 1e3  # m, the geodesic distance of a blocked or unreached cell
+
+
+def blocked_cells(pillars, half: float, pillar_half: float, cells: int):
+    """(cells, cells) bool: cells whose centre is within PILLAR_CLEARANCE of a pillar's square
+    (beyond its side), or WALL_CLEARANCE of a wall."""
+    centres = (jnp.arange(cells) + 0.5) * CELL - half
+    grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)  # (cells, cells, 2)
+    chebyshev = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1)  # (cells, cells, pillars)
+    near_pillar = jnp.any(chebyshev < pillar_half + PILLAR_CLEARANCE, -1)
+    near_wall = jnp.max(jnp.abs(grid), -1) > half - WALL_CLEARANCE
+    return near_pillar | near_wall, grid
+
+
+def geodesic_map(goal, pillars, half: float, pillar_half: float, goal_radius: float):
+    """(cells, cells) shortest distance to the goal around the blocked cells, by relaxing each
+    cell over its 8 neighbours until every free cell of the arena is reached."""
+    cells = int(round(2 * half / CELL))
+    blocked, grid = blocked_cells(pillars, half, pillar_half, cells)
+    to_goal = jnp.linalg.norm(grid - goal, axis=-1)
+    start = jnp.where(to_goal < goal_radius, to_goal, FAR)
+    shifts = [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)]
+
+    def relax(_, distance):
+        padded = jnp.pad(distance, 1, constant_values=FAR)
+        through = [padded[1 + i:1 + i + cells, 1 + j:1 + j + cells] + CELL * np.hypot(i, j)
+                   for i, j in shifts]
+        best = jnp.minimum(distance, jnp.min(jnp.stack(through), 0))
+        return jnp.where(blocked, FAR, best)
+
+    return jax.lax.fori_loop(0, 3 * cells, relax, start)
+
+
+def distance_at(distance, xy, half: float):
+    """The geodesic map at each point ``xy`` (N, 2), interpolated between the four nearest cell
+    centres (a cell's own value would tie the moves that end in it)."""
+    cells = distance.shape[0]
+    position = jnp.clip((xy + half) / CELL - 0.5, 0.0, cells - 1.0)
+    low = jnp.clip(jnp.floor(position).astype(jnp.int32), 0, cells - 2)
+    fraction = position - low
+    i, j, fi, fj = low[:, 0], low[:, 1], fraction[:, 0], fraction[:, 1]
+    return ((1 - fi) * (1 - fj) * distance[i, j] + fi * (1 - fj) * distance[i + 1, j]
+            + (1 - fi) * fj * distance[i, j + 1] + fi * fj * distance[i + 1, j + 1])
+
+
+def with_geodesic(evaluation: Evaluation, moves: Moves, horizon: float = 0.6,
+                  probe: float = 0.5):
+    """``evaluation`` whose HL takes the move ending lowest on the geodesic map to the goal,
+    weighing in the map a ``probe`` m further along the heading (to face down the path)."""
+    task = evaluation.trainer.hierarchy.task
+    config = task.config
+    half = config.arena / 2
+
+    def cost_of(end, end_yaw, w):
+        distance = geodesic_map(w.goal, w.geom_pos[task.pillars, :2], half,
+                                config.pillar_size / 2, config.goal_radius)
+        ahead = end + probe * jnp.stack([jnp.cos(end_yaw), jnp.sin(end_yaw)], 1)
+        return distance_at(distance, end, half) + 0.5 * distance_at(distance, ahead, half)
+
+    return with_move_choice(evaluation, moves, cost_of, horizon)
+
+
+def steering(base: Evaluation, field: Field, plan: str | None):
     """(the function that gives an evaluation its map-aware HL, what it was calibrated to)."""
     if plan:
         moves = steady_moves(base)
-        return (lambda e: with_planner(e, moves, field)), {"moves": int(len(moves.commands))}
+        drive = with_geodesic if plan == "geodesic" else (
+            lambda e, m: with_planner(e, m, field))
+        return (lambda e: drive(e, moves)), {"moves": int(len(moves.commands))}
     rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
     return (lambda e: with_map(e, rule, field)), {"straight": rule.straight,
                                                    "left_turn": rule.left_turn}
@@ -151,8 +233,9 @@ def main(argv=None) -> None:
     parser.add_argument("--reach", type=float, default=Field.reach)
     parser.add_argument("--push", type=float, default=Field.push)
     parser.add_argument("--gain", type=float, default=Field.gain)
-    parser.add_argument("--plan", action="store_true",
-                        help="choose among the LL's grid of moves by a short lookahead")
+    parser.add_argument("--plan", nargs="?", const="lookahead", choices=PLANS,
+                        help="choose among the LL's grid of moves 0.6 s ahead, by the local "
+                             "potential (lookahead, the default) or the geodesic map")
     args = parser.parse_args(argv)
     field = Field(reach=args.reach, push=args.push, gain=args.gain)
     base = Evaluation(args.checkpoint).on("goal")

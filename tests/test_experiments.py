@@ -181,3 +181,22 @@ def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one()
     near = map_oracle.potential(jnp.array([0.5, 0.3]), goal, pillar_left_ahead, 6.5, field)
     far = map_oracle.potential(jnp.array([0.5, -1.5]), goal, pillar_left_ahead, 6.5, field)
     assert float(near) > float(far)
+
+
+def test_the_geodesic_map_goes_round_a_wall_of_pillars_and_is_straight_in_the_open():
+    import jax.numpy as jnp
+    goal = jnp.array([2.0, 0.0])
+    far_away = jnp.array([[-3.5, -3.5]])
+    wall = jnp.array([[0.0, y] for y in (-1.2, -0.6, 0.0, 0.6, 1.2)])  # across the way
+    open_map = map_oracle.geodesic_map(goal, far_away, 4.0, 0.2, 0.5)
+    walled = map_oracle.geodesic_map(goal, wall, 4.0, 0.2, 0.5)
+    start = jnp.array([[-2.0, 0.0]])
+    straight = float(map_oracle.distance_at(open_map, start, 4.0)[0])
+    around = float(map_oracle.distance_at(walled, start, 4.0)[0])
+    assert 3.5 < straight < 4.1  # 4 m, less the goal radius, from cell centre to cell centre
+    assert around > straight + 0.8  # round the end of the wall
+    assert around < map_oracle.FAR
+    assert float(map_oracle.distance_at(walled, jnp.array([[0.0, 0.0]]), 4.0)[0]) == map_oracle.FAR
+    nearer, farther = map_oracle.distance_at(open_map, jnp.array([[-1.95, 0.05], [-2.0, 0.05]]),
+                                             4.0)
+    assert nearer < farther  # one cell, two values: moves that end in it do not tie

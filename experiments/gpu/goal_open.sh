@@ -1,10 +1,10 @@
 # Goal finding's open-arena stage (no pillars: the LL learns to turn) on from its CPU run, for
 # MINUTES (default 6) within TRAIN_S seconds; then its own HL scored on 256 fresh worlds without
 # pillars and among the task's 40 (evaluate writes each into the run, copied to $OUT).
-# env: RUN (default experiments/work/runs/cpu-goalopen-ft2; carry it), MINUTES, TRAIN_S, SCORE_S,
-# EPISODES (default 256)
+# env: RUN (default experiments/work/runs/cpu-goalopen, the CPU run of config-open-finetune.json;
+# carry it), MINUTES, TRAIN_S, SCORE_S, EPISODES (default 256)
 source experiments/gpu/common.sh
-RUN=${RUN:-experiments/work/runs/cpu-goalopen-ft2}
+RUN=${RUN:-experiments/work/runs/cpu-goalopen}
 timeout ${TRAIN_S:-420} python3 -m pixels2legs.train --resume "$RUN" --iterations 2000 \
   --minutes ${MINUTES:-6} 2>&1 | quiet | tee $OUT/goal_open.log | tail -5
 for P in 0 40; do
