@@ -108,3 +108,18 @@ def test_a_free_space_start_is_refused_where_it_cannot_work(changes, problem):
     with pytest.raises(ValueError, match=problem):
         TrainConfig(**changes)
 
+
+def test_a_schedule_walks_its_first_command_until_it_switches(maze_over_shipped_ll):
+    _, trainer, state = maze_over_shipped_ll
+    params, norm = trainer.unravel(state.theta), ars.normalizer(state.obs)
+    first, second = np.array([0.2, -0.6], np.float32), np.array([0.8, 0.6], np.float32)
+    schedules = np.stack([np.repeat(first[None], 100, 0),
+                          np.concatenate([np.repeat(first[None], 50, 0),
+                                          np.repeat(second[None], 50, 0)])])
+    walked = walks.follow_schedules(trainer.hierarchy, params, norm, schedules)
+    held = walks.hold_commands(trainer.hierarchy, params, norm, first[None], 0.2)
+    # holding is a constant schedule (to float rounding: the batches differ in size)
+    np.testing.assert_allclose(walked.xy[0], held.xy[0], atol=1e-6)
+    np.testing.assert_allclose(walked.xy[1, :51], held.xy[0, :51], atol=1e-6)
+    assert np.abs(walked.xy[1, -1] - held.xy[0, -1]).max() > 1e-4  # the switch shows
+    np.testing.assert_array_equal(walked.commands, [first, first])

@@ -1,6 +1,6 @@
-"""What an LL does with commands held fixed: trunk paths from the standing pose on flat ground,
-with the LL, PMTG and physics exactly as in training. The latent figure
-(``pixels2legs.latent``) draws them; the free-space rule (``hl_rule``) calibrates on them.
+"""What an LL does with commands held fixed, or switched on a schedule: trunk paths from the
+standing pose on flat ground, with the LL, PMTG and physics exactly as in training. The latent
+figure (``pixels2legs.latent``) draws them; the free-space rule (``hl_rule``) calibrates on them.
 """
 
 from __future__ import annotations
@@ -42,33 +42,41 @@ def command_grid(size: int, latent_dim: int) -> np.ndarray:
 def hold_commands(hierarchy, params, normalizer, commands: np.ndarray,
                   seconds: float) -> LatentWalks:
     """Every command held for ``seconds`` by ``params``' LL, from standing, on flat ground."""
+    steps = max(1, round(seconds / hierarchy.dt))
+    schedules = np.repeat(np.asarray(commands, np.float32)[:, None], steps, axis=1)
+    walked = follow_schedules(hierarchy, params, normalizer, schedules)
+    return walked.replace(commands=np.asarray(commands))
+
+
+def follow_schedules(hierarchy, params, normalizer, schedules: np.ndarray) -> LatentWalks:
+    """``params``' LL following each schedule of ``schedules`` (K, T, latent_dim), one command
+    per LL step, from standing, on flat ground; ``commands`` holds each schedule's first."""
     model = robot.load()
     mx = mjx.put_model(model)
-    steps = max(1, round(seconds / hierarchy.dt))
-    position, yaw = _walks(hierarchy, steps, jnp.asarray(commands), params, normalizer, mx,
+    position, yaw = _walks(hierarchy, jnp.asarray(schedules), params, normalizer, mx,
                            sim.standing_data(model, mx))
     position, yaw = np.asarray(position), np.asarray(yaw)
-    return LatentWalks(commands=np.asarray(commands),
+    return LatentWalks(commands=np.asarray(schedules[:, 0]),
                        xy=in_start_frame(position[..., :2] - position[:, :1, :2], yaw[:, 0]),
                        yaw=yaw - yaw[:, :1], height=position[..., 2])
 
 
-@functools.partial(jax.jit, static_argnums=(0, 1))
+@functools.partial(jax.jit, static_argnums=(0,))
 @precise
-def _walks(hierarchy, steps: int, commands, params, normalizer, mx, start):
-    """(trunk positions (K, steps + 1, 3), headings (K, steps + 1)) of every command."""
-    def one(command):
-        def step(carry, _):
+def _walks(hierarchy, schedules, params, normalizer, mx, start):
+    """(trunk positions (K, T + 1, 3), headings (K, T + 1)) of every schedule."""
+    def one(schedule):
+        def step(carry, command):
             data, tg = carry
             ctrl, tg = hierarchy.low_level(params, normalizer, data, tg, command)
             data = sim.physics_step(mx, data.replace(ctrl=ctrl))
             return (data, tg), (robot.trunk_position(data), robot.trunk_yaw(data))
 
-        _, (position, yaw) = jax.lax.scan(step, (start, pmtg.init()), length=steps)
+        _, (position, yaw) = jax.lax.scan(step, (start, pmtg.init()), schedule)
         return (jnp.concatenate([robot.trunk_position(start)[None], position]),
                 jnp.concatenate([robot.trunk_yaw(start)[None], yaw]))
 
-    return jax.vmap(one)(commands)
+    return jax.vmap(one)(schedules)
 
 
 def in_start_frame(xy: np.ndarray, yaw0: np.ndarray) -> np.ndarray:
