@@ -26,6 +26,7 @@ per second, evaluation return and endings, with the card and date) and ``meta.js
 ``--stop-after`` is refused: a brax run cannot be resumed.
 """
 
+import json
 import shutil
 import time
 import types
@@ -253,6 +254,8 @@ def say(line: str) -> None:
 
 
 def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
+    """Each trainer trained, then scored at once, its row printed as it comes: a call cut
+    short keeps what it finished."""
     options = brax_options(size, exp.args)
     timesteps, calibration = brax_timesteps(exp, options)
     exp.commands.append(f"brax.training.agents.ars.runs.train(BraxTask({TASK}), "
@@ -261,19 +264,20 @@ def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
     say(f"brax ARS: {timesteps} env steps planned ({calibration})")
     brax = brax_run(timesteps, options)
     brax["envs_per_iteration"] = 2 * size["directions"]
-    say(f"brax ARS trained: {brax['walltime_s']:.0f} s of brax's walltime")
-    run, ours = train_ours(exp)
-    say(f"ours trained: {ours['iterations']} iterations; scoring both")
-    our_episodes = score_ours(run, size)
+    say(f"brax ARS trained: {brax['walltime_s']:.0f} s of brax's walltime; scoring it")
     brax_scored = score_brax(brax["make_policy"], brax["params"], size)
+    linear = brax_env.BraxTask(tasks.make(TASK)).observation_size * policy.LL_OUTPUTS
+    rows = [row("brax ARS (linear, flat obs)", linear, brax, brax_summary(brax_scored), size)]
+    say(json.dumps(rows[0]))
+    run, ours = train_ours(exp)
+    say(f"ours trained: {ours['iterations']} iterations; scoring it")
+    our_episodes = score_ours(run, size)
     same = np.array_equal(np.asarray(our_episodes.world.geom_pos)[0], brax_scored[3])
     if not same:
         raise SystemExit("brax_ars: the two evaluations drew different worlds")
     hrl = policy.parameter_counts(run.config.policy, run.trainer.task.task_obs_dim)["total"]
-    linear = brax_env.BraxTask(tasks.make(TASK)).observation_size * policy.LL_OUTPUTS
-    rows = [row("brax ARS (linear, flat obs)", linear, brax, brax_summary(brax_scored), size),
-            row("pixels2legs ARS (hrl)", hrl, ours, summarize(TASK, our_episodes),
-                size)]
+    rows.append(row("pixels2legs ARS (hrl)", hrl, ours, summarize(TASK, our_episodes), size))
+    say(json.dumps(rows[1]))
     shared = {"brax_options": options, "brax_timesteps": timesteps,
               "brax_calibration": calibration, "brax_own_eval_return": brax["brax_eval_return"],
               "brax_epoch_s": brax["epoch_s"] and round(brax["epoch_s"], 3),
