@@ -152,22 +152,25 @@ CELL = 0.2  # m, side of a cell of the geodesic map
 FAR = 1e3  # m, the geodesic distance of a blocked or unreached cell
 
 
-def blocked_cells(pillars, half: float, pillar_half: float, cells: int):
-    """(cells, cells) bool: cells whose centre is within PILLAR_CLEARANCE of a pillar's square
+def blocked_cells(pillars, half: float, pillar_half: float, cells: int,
+                  clearance: float = PILLAR_CLEARANCE):
+    """(cells, cells) bool: cells whose centre is within ``clearance`` of a pillar's square
     (beyond its side), or WALL_CLEARANCE of a wall."""
     centres = (jnp.arange(cells) + 0.5) * CELL - half
     grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)  # (cells, cells, 2)
     chebyshev = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1)  # (cells, cells, pillars)
-    near_pillar = jnp.any(chebyshev < pillar_half + PILLAR_CLEARANCE, -1)
+    near_pillar = jnp.any(chebyshev < pillar_half + clearance, -1)
     near_wall = jnp.max(jnp.abs(grid), -1) > half - WALL_CLEARANCE
     return near_pillar | near_wall, grid
 
 
-def geodesic_map(goal, pillars, half: float, pillar_half: float, goal_radius: float):
-    """(cells, cells) shortest distance to the goal around the blocked cells, by relaxing each
-    cell over its 8 neighbours until every free cell of the arena is reached."""
+def geodesic_map(goal, pillars, half: float, pillar_half: float, goal_radius: float,
+                 clearance: float = PILLAR_CLEARANCE):
+    """(cells, cells) shortest distance to the goal around the blocked cells (``clearance``
+    beyond each pillar's side), by relaxing each cell over its 8 neighbours until every free
+    cell of the arena is reached."""
     cells = int(round(2 * half / CELL))
-    blocked, grid = blocked_cells(pillars, half, pillar_half, cells)
+    blocked, grid = blocked_cells(pillars, half, pillar_half, cells, clearance)
     to_goal = jnp.linalg.norm(grid - goal, axis=-1)
     start = jnp.where(to_goal < goal_radius, to_goal, FAR)
     shifts = [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1) if (i, j) != (0, 0)]
