@@ -20,6 +20,7 @@ import hl_period  # noqa: E402
 import map_oracle  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
+import switch_error  # noqa: E402
 
 
 @pytest.fixture
@@ -212,3 +213,26 @@ def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_
     assert np.any(wide > tight + 0.1)  # a wider berth costs a longer way somewhere
     fits = goal_paths.summary(np.array([6.0, 8.0]), 10.0, [0.7, 1.0])
     assert fits["fits_at_0.7_m_per_s"] == 0.5 and fits["fits_at_1_m_per_s"] == 1.0
+
+
+def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_drifts_has():
+    import numpy as np
+    from pixels2legs.learn import walks
+    moves = map_oracle.Moves(commands=np.array([[0.0, 0.0], [1.0, 0.0]]),
+                             turn=np.zeros(2), ahead=np.array([0.2, 0.5]), left=np.zeros(2))
+    schedules = switch_error.schedules_of(moves, np.array([0]), np.array([1]), 3, 2)
+    np.testing.assert_array_equal(schedules[0, :, 0], [0, 0, 0, 1, 1])
+    warm, steps, horizon = 3, 6, 0.6  # the robot walks +x, then faces +y and walks 0.3 m
+    xy = np.zeros((2, warm + steps + 1, 2))
+    xy[:, :warm + 1, 0] = np.linspace(0, 0.3, warm + 1)
+    xy[:, warm:, 0], xy[:, warm:, 1] = 0.3, np.linspace(0, 0.3, steps + 1)
+    xy[1, -1, 1] += 0.1  # the second walk overshoots by 0.1 m
+    yaw = np.where(np.arange(warm + steps + 1) >= warm, np.pi / 2, 0.0)[None].repeat(2, 0)
+    walked = walks.LatentWalks(commands=np.zeros((2, 2)), xy=xy, yaw=yaw,
+                               height=np.full(xy.shape[:2], 0.5))
+    position, heading, predicted, upright = switch_error.errors(walked, moves, np.array([1, 1]),
+                                                                warm, horizon)
+    np.testing.assert_allclose(position, [0.0, 0.1], atol=1e-6)  # float32 prediction
+    np.testing.assert_allclose(heading, 0.0, atol=1e-6)
+    np.testing.assert_allclose(predicted, 0.3, rtol=1e-6)
+    assert upright.all()
