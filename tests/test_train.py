@@ -75,6 +75,15 @@ def test_evaluate_loads_each_run(runs, task, tmp_path, capsys):
     assert "success_rate" in capsys.readouterr().out
 
 
+def test_an_evaluation_among_other_pillars_is_written_beside_the_runs_own(runs, capsys):
+    evaluate.main([str(runs["maze"]), "--episodes", "2"])
+    evaluate.main([str(runs["maze"]), "--episodes", "2", "--pillars", "0"])
+    own = json.loads((runs["maze"] / "evaluation-2.json").read_text())
+    open_arena = json.loads((runs["maze"] / "evaluation-2-pillars0.json").read_text())
+    assert "pillars" not in own and open_arena["pillars"] == 0
+    assert "evaluation-2-pillars0.png" in capsys.readouterr().out
+
+
 def test_evaluations_of_one_program_share_its_compilation(runs):
     first = evaluate.Evaluation(runs["cliff"])
     first.run(4, 1)

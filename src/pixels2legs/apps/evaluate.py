@@ -34,7 +34,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("--pillars", type=int, default=None, metavar="N",
                         help="maze tasks: among N pillars (default: the run's own)")
     parser.add_argument("--out", type=Path, default=None,
-                        help="PNG path (default: <run>/evaluation-<iteration>.png)")
+                        help="PNG path (default: <run>/evaluation-<iteration>.png; with "
+                             "--pillars N, evaluation-<iteration>-pillarsN.png)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes must be at least 1")
@@ -56,7 +57,8 @@ def main(argv=None) -> None:
               **summarize(evaluation.config.task, episodes)}
     if evaluation.config.pillars is not None:
         result["pillars"] = evaluation.config.pillars
-    out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}.png"
+    among = "" if args.pillars is None else f"-pillars{args.pillars}"  # beside the run's own
+    out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}{among}.png"
     worlds.draw_paths(evaluation, episodes, out)
     out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")
     width = max(map(len, result))
