@@ -26,20 +26,23 @@ from pixels2legs.envs import tasks
 from pixels2legs.learn.evaluation import EVALUATION_SEED
 
 
-def shortest_walks(pillars: int, episodes: int, clearance: float) -> np.ndarray:
-    """(episodes,) metres from the start to the goal's disc, around the pillars."""
+def shortest_walks(pillars: int, episodes: int, clearances) -> np.ndarray:
+    """(clearances, episodes) metres from the start to the goal's disc, around the pillars
+    with each of ``clearances``; the worlds are drawn and the walk compiled once for all."""
     task = tasks.make("goal", num_pillars=pillars)
     config, half = task.config, task.config.arena / 2
     keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
     worlds = jax.vmap(lambda key: task.sample_world(key)[0])(keys)
+    start = jnp.zeros((1, 2))  # the robot starts in the arena's middle
 
-    def walk(goal, centres, start):
+    def walk(goal, centres, clearance):
         distance = map_oracle.geodesic_map(goal, centres, half, config.pillar_size / 2,
                                            config.goal_radius, clearance)
-        return map_oracle.distance_at(distance, start[None], half)[0]
+        return map_oracle.distance_at(distance, start, half)[0]
 
-    starts = jnp.zeros((episodes, 2))  # the robot starts in the arena's middle
-    to_centre = jax.jit(jax.vmap(walk))(worlds.goal, worlds.geom_pos[:, task.pillars, :2], starts)
+    walks = jax.jit(jax.vmap(walk, (0, 0, None)))
+    centres = worlds.geom_pos[:, task.pillars, :2]
+    to_centre = [walks(worlds.goal, centres, jnp.float32(c)) for c in clearances]
     return np.asarray(to_centre) - config.goal_radius
 
 
@@ -61,8 +64,8 @@ def main(argv=None) -> None:
     task = tasks.make("goal")
     seconds = task.config.max_steps * float(task.model.opt.timestep)
     for pillars in args.pillars:
-        for clearance in args.clearance:
-            walk = shortest_walks(pillars, args.episodes, clearance)
+        walks = shortest_walks(pillars, args.episodes, args.clearance)
+        for clearance, walk in zip(args.clearance, walks):
             print(json.dumps({"pillars": pillars, "clearance": clearance,
                               "episodes": args.episodes, "seconds": seconds,
                               **summary(walk, seconds, args.speeds)}), flush=True)

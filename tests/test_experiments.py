@@ -206,9 +206,9 @@ def test_the_geodesic_map_goes_round_a_wall_of_pillars_and_is_straight_in_the_op
 
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():
     import numpy as np
-    open_walk = goal_paths.shortest_walks(0, 2, 0.25)
+    open_walk = goal_paths.shortest_walks(0, 2, [0.25])[0]
     np.testing.assert_allclose(open_walk, np.hypot(5.5, 5.5) - 0.5, atol=0.05)  # the diagonal
-    tight, wide = (goal_paths.shortest_walks(40, 4, c) for c in (0.25, 0.45))
+    tight, wide = goal_paths.shortest_walks(40, 4, [0.25, 0.45])
     assert np.all(tight >= open_walk[0] - 0.05) and np.all(wide >= tight)
     assert np.any(wide > tight + 0.1)  # a wider berth costs a longer way somewhere
     fits = goal_paths.summary(np.array([6.0, 8.0]), 10.0, [0.7, 1.0])
