@@ -27,7 +27,7 @@ import numpy as np
 
 import oracle_hl
 from pixels2legs.envs import maze, robot
-from pixels2legs.learn import hl_rule
+from pixels2legs.learn import hl_rule, rollout
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 
@@ -114,7 +114,8 @@ def move_ends(xy, yaw, moves: Moves, horizon: float):
     return end, yaw + turn * horizon
 
 
-def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: float = 0.6):
+def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: float = 0.6,
+                 duration: float = -1.0):
     """``evaluation`` whose HL tries every move for ``horizon`` s ahead and takes the one that
     ends lowest in the potential, heading towards the goal, out of the pillars' reach."""
     task = evaluation.trainer.hierarchy.task
@@ -129,12 +130,14 @@ def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: fl
                                                                  field)
                 - field.gain * horizon * facing)
 
-    return with_move_choice(evaluation, moves, cost_of, horizon)
+    return with_move_choice(evaluation, moves, cost_of, horizon, duration)
 
 
-def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: float):
+def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: float,
+                     duration: float = -1.0):
     """``evaluation`` whose HL takes the move whose end ``cost_of(end, end_yaw, world)`` rates
-    lowest among those whose end is clear of the footprint check."""
+    lowest among those whose end is clear of the footprint check, and holds it for
+    ``duration`` (the HL's output in [-1, 1]; the shortest, 0.1 s, by default)."""
     task = evaluation.trainer.hierarchy.task
     commands = jnp.asarray(moves.commands)
 
@@ -144,7 +147,7 @@ def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: flo
         hit = jax.vmap(task.touches, (0, 0, None))(end, end_yaw, w)
         return commands[jnp.argmin(cost_of(end, end_yaw, w) + 100.0 * hit)]
 
-    return oracle_hl.with_hl(evaluation, command_of)
+    return oracle_hl.with_hl(evaluation, command_of, duration)
 
 
 PLANS = ("lookahead", "geodesic")
@@ -198,7 +201,7 @@ def distance_at(distance, xy, half: float):
 
 
 def with_geodesic(evaluation: Evaluation, moves: Moves, horizon: float = 0.6,
-                  probe: float = 0.5):
+                  probe: float = 0.5, duration: float = -1.0):
     """``evaluation`` whose HL takes the move ending lowest on the geodesic map to the goal,
     weighing in the map a ``probe`` m further along the heading (to face down the path)."""
     task = evaluation.trainer.hierarchy.task
@@ -211,16 +214,25 @@ def with_geodesic(evaluation: Evaluation, moves: Moves, horizon: float = 0.6,
         ahead = end + probe * jnp.stack([jnp.cos(end_yaw), jnp.sin(end_yaw)], 1)
         return distance_at(distance, end, half) + 0.5 * distance_at(distance, ahead, half)
 
-    return with_move_choice(evaluation, moves, cost_of, horizon)
+    return with_move_choice(evaluation, moves, cost_of, horizon, duration=duration)
 
 
-def steering(base: Evaluation, field: Field, plan: str | None):
-    """(the function that gives an evaluation its map-aware HL, what it was calibrated to)."""
+def hl_output(hold: float, dt: float) -> float:
+    """The HL's duration output in [-1, 1] that holds a command ``hold`` s (0.1 to 0.6) of LL
+    steps of ``dt`` s."""
+    span = rollout.MAX_DURATION - rollout.MIN_DURATION
+    steps = hold / dt
+    return float(np.clip(2 * (steps - rollout.MIN_DURATION) / span - 1, -1.0, 1.0))
+
+
+def steering(base: Evaluation, field: Field, plan: str | None, hold: float = 0.1):
+    """(the function that gives an evaluation its map-aware HL, what it was calibrated to);
+    a planner holds each chosen move ``hold`` s."""
     if plan:
-        moves = steady_moves(base)
-        drive = with_geodesic if plan == "geodesic" else (
-            lambda e, m: with_planner(e, m, field))
-        return (lambda e: drive(e, moves)), {"moves": int(len(moves.commands))}
+        moves, duration = steady_moves(base), hl_output(hold, base.trainer.hierarchy.dt)
+        drive = (lambda e, m: with_geodesic(e, m, duration=duration)) if plan == "geodesic" \
+            else (lambda e, m: with_planner(e, m, field, duration=duration))
+        return (lambda e: drive(e, moves)), {"moves": int(len(moves.commands)), "hold": hold}
     rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
     return (lambda e: with_map(e, rule, field)), {"straight": rule.straight,
                                                    "left_turn": rule.left_turn}
@@ -239,10 +251,12 @@ def main(argv=None) -> None:
     parser.add_argument("--plan", nargs="?", const="lookahead", choices=PLANS,
                         help="choose among the LL's grid of moves 0.6 s ahead, by the local "
                              "potential (lookahead, the default) or the geodesic map")
+    parser.add_argument("--hold", type=float, default=0.1,
+                        help="seconds a planner holds each move (0.1 to 0.6; default 0.1)")
     args = parser.parse_args(argv)
     field = Field(reach=args.reach, push=args.push, gain=args.gain)
     base = Evaluation(args.checkpoint).on("goal")
-    steer, described = steering(base, field, args.plan)
+    steer, described = steering(base, field, args.plan, args.hold)
     for pillars in args.pillars:
         driven = steer(base.on("goal", pillars=pillars))
         print(json.dumps({"checkpoint": args.checkpoint, "pillars": pillars, "plan": args.plan,

@@ -35,10 +35,11 @@ def bearing_sin(task_obs, frame: str = "world"):
         jnp.linalg.norm(offset) + 1e-6)
 
 
-def with_hl(evaluation: Evaluation, command_of):
-    """``evaluation`` whose HL gives ``command_of(walker)`` at the shortest duration."""
+def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0):
+    """``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's output in
+    [-1, 1]; -1, the default, the shortest)."""
     def think(params, norm, walker):
-        return policy.HighOutput(command_of(walker), jnp.float32(-1.0))
+        return policy.HighOutput(command_of(walker), jnp.float32(duration))
 
     evaluation.trainer.hierarchy.think = think
     return evaluation

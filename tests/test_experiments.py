@@ -236,3 +236,12 @@ def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_dri
     np.testing.assert_allclose(heading, 0.0, atol=1e-6)
     np.testing.assert_allclose(predicted, 0.3, rtol=1e-6)
     assert upright.all()
+
+
+def test_a_planners_hold_is_the_hl_output_that_the_rollout_holds_that_long():
+    import numpy as np
+
+    from pixels2legs.learn.rollout import duration_steps
+    for hold in (0.1, 0.3, 0.6):
+        steps = int(duration_steps(np.float32(map_oracle.hl_output(hold, 0.002)), 50))
+        assert steps == round(hold / 0.002)
