@@ -229,6 +229,9 @@ def steering(base: Evaluation, field: Field, plan: str | None, hold: float = 0.1
     """(the function that gives an evaluation its map-aware HL, what it was calibrated to);
     a planner holds each chosen move ``hold`` s."""
     if plan:
+        if hold != 0.1 and not base.trainer.hierarchy.schedule.variable:
+            raise SystemExit(f"--hold {hold}: {base.run_dir} has a fixed HL period, which "
+                             "holds every command alike; give a variable-period checkpoint")
         moves, duration = steady_moves(base), hl_output(hold, base.trainer.hierarchy.dt)
         drive = (lambda e, m: with_geodesic(e, m, duration=duration)) if plan == "geodesic" \
             else (lambda e, m: with_planner(e, m, field, duration=duration))
