@@ -225,17 +225,24 @@ def hl_output(hold: float, dt: float) -> float:
     return float(np.clip(2 * (steps - rollout.MIN_DURATION) / span - 1, -1.0, 1.0))
 
 
-def steering(base: Evaluation, field: Field, plan: str | None, hold: float = 0.1):
+SHORTEST_HOLD = 0.1  # s: the HL's shortest duration, what a planner holds unless told
+
+
+def steering(base: Evaluation, field: Field, plan: str | None, hold: float = SHORTEST_HOLD):
     """(the function that gives an evaluation its map-aware HL, what it was calibrated to);
     a planner holds each chosen move ``hold`` s."""
     if plan:
-        if hold != 0.1 and not base.trainer.hierarchy.schedule.variable:
+        if hold != SHORTEST_HOLD and not base.trainer.hierarchy.schedule.variable:
             raise SystemExit(f"--hold {hold}: {base.run_dir} has a fixed HL period, which "
                              "holds every command alike; give a variable-period checkpoint")
         moves, duration = steady_moves(base), hl_output(hold, base.trainer.hierarchy.dt)
-        drive = (lambda e, m: with_geodesic(e, m, duration=duration)) if plan == "geodesic" \
-            else (lambda e, m: with_planner(e, m, field, duration=duration))
-        return (lambda e: drive(e, moves)), {"moves": int(len(moves.commands)), "hold": hold}
+
+        def drive(e):
+            if plan == "geodesic":
+                return with_geodesic(e, moves, duration=duration)
+            return with_planner(e, moves, field, duration=duration)
+
+        return drive, {"moves": int(len(moves.commands)), "hold": hold}
     rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
     return (lambda e: with_map(e, rule, field)), {"straight": rule.straight,
                                                    "left_turn": rule.left_turn}
@@ -254,7 +261,7 @@ def main(argv=None) -> None:
     parser.add_argument("--plan", nargs="?", const="lookahead", choices=PLANS,
                         help="choose among the LL's grid of moves 0.6 s ahead, by the local "
                              "potential (lookahead, the default) or the geodesic map")
-    parser.add_argument("--hold", type=float, default=0.1,
+    parser.add_argument("--hold", type=float, default=SHORTEST_HOLD,
                         help="seconds a planner holds each move (0.1 to 0.6; default 0.1)")
     args = parser.parse_args(argv)
     field = Field(reach=args.reach, push=args.push, gain=args.gain)
