@@ -1,0 +1,73 @@
+"""How fast does the trajectory generator alone carry the Laikago? Open-loop trots at fixed PMTG
+parameters (no policy, no residuals) over a grid, each from standing for ``--seconds``.
+
+    python experiments/tg_speed.py --seconds 12
+
+Prints one JSON line per setting: the mean forward speed over the whole run and over its second
+half, the sideways drift, and when the trunk fell (below 0.25 m; -1 where it never did). It asks
+whether the gait's open-loop speed, not the learned LL, is what caps goal finding.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from pixels2legs.envs import pmtg, robot, sim
+from pixels2legs.envs._quiet_mjx import mjx
+
+FALLEN_HEIGHT = 0.25  # m of trunk height
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=12.0)
+    parser.add_argument("--frequency", type=float, nargs="+", default=[2.0, 2.25, 2.5, 2.75])
+    parser.add_argument("--intensity", type=float, nargs="+",
+                        default=[0.3, 0.4, 0.45, 0.5, 0.55, 0.6])
+    parser.add_argument("--height", type=float, nargs="+", default=[-0.2, -0.1])
+    return parser.parse_args(argv)
+
+
+def rollouts(settings: list[tuple[float, float, float]], seconds: float):
+    """Trunk positions (S, T, 3) of one open-loop trot per setting, all in one vmapped scan."""
+    model = robot.load()
+    mx = mjx.put_model(model)
+    dt = float(model.opt.timestep)
+    num_steps = round(seconds / dt)
+    columns = [jnp.array([s[i] for s in settings]) for i in range(pmtg.NUM_PARAMS)]
+    targets = jax.vmap(lambda p: sim.pmtg_targets(p, num_steps, dt))(pmtg.PMTGParams(*columns))
+    start = sim.standing_data(model, mx)
+    _, trajectory = jax.jit(jax.vmap(lambda t: sim.rollout(mx, start, t)))(targets)
+    return np.asarray(trajectory.trunk_position), dt
+
+
+def summary(setting, position: np.ndarray, dt: float) -> dict:
+    steps, half = len(position), len(position) // 2
+    fallen = position[:, 2] < FALLEN_HEIGHT
+    late = (position[-1, :2] - position[half, :2]) / ((steps - half) * dt)
+    return {**dict(zip(pmtg.PARAM_NAMES, setting)),
+            "speed": round(float((position[-1, 0] - position[0, 0]) / (steps * dt)), 3),
+            "speed_late": round(float(late[0]), 3), "drift_late": round(float(late[1]), 3),
+            "fell_s": round(float(np.argmax(fallen) * dt), 2) if fallen.any() else -1}
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    settings = list(itertools.product(args.frequency, args.intensity, args.height))
+    for name, values in zip(pmtg.PARAM_NAMES, zip(*settings)):
+        low, high = pmtg.RANGES[name]
+        if not all(low <= v <= high for v in values):
+            raise SystemExit(f"--{name} values must lie in [{low}, {high}]")
+    position, dt = rollouts(settings, args.seconds)
+    for setting, path in zip(settings, position):
+        print(json.dumps(summary(setting, path, dt)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
