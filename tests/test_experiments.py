@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pixels2legs.learn import progress
@@ -21,6 +22,7 @@ import map_oracle  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
 import switch_error  # noqa: E402
+import tg_speed  # noqa: E402
 
 
 @pytest.fixture
@@ -245,3 +247,17 @@ def test_a_planners_hold_is_the_hl_output_that_the_rollout_holds_that_long():
     for hold in (0.1, 0.3, 0.6):
         steps = int(duration_steps(np.float32(map_oracle.hl_output(hold, 0.002)), 50))
         assert steps == round(hold / 0.002)
+
+
+def test_the_gaits_speed_is_its_forward_walk_and_its_fall_the_first_low_trunk():
+    steps, dt = 1000, 0.002
+    position = np.zeros((steps, 3))
+    position[:, 0] = np.arange(steps) * dt * 0.8  # 0.8 m/s forward
+    position[:, 1] = np.arange(steps) * dt * 0.1  # 0.1 m/s to the left
+    position[:, 2] = 0.4
+    upright = tg_speed.summary((2.5, 0.4, -0.1), position, dt)
+    assert upright["frequency"] == 2.5 and upright["fell_s"] == -1
+    assert upright["speed"] == pytest.approx(0.8, abs=0.002)
+    assert upright["drift_late"] == pytest.approx(0.1, abs=0.002)
+    position[600:, 2] = 0.1
+    assert tg_speed.summary((2.5, 0.4, -0.1), position, dt)["fell_s"] == pytest.approx(1.2)
