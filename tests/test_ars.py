@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from pixels2legs.learn import ars
+from pixels2legs.learn import ars, checkpoints
 
 OPTIMUM = jnp.array([1.0, -2.0, 0.5, 3.0, -1.0, 0.0, 2.0, -0.5])
 
@@ -53,6 +53,20 @@ def test_frozen_coordinates_stay_bitwise_unchanged():
     before, after = np.asarray(theta), np.asarray(final.theta)
     assert before[:4].tobytes() == after[:4].tobytes()
     assert not np.array_equal(before[4:], after[4:])
+
+
+def test_scaled_coordinates_get_scaled_directions_and_old_checkpoints_scale_one():
+    config = ars.ARSConfig(directions=512, top=4, episodes=1)
+    scale = jnp.array([1.0, 1.0, 0.25, 0.25])
+    state = ars.init(jnp.zeros(4), jax.random.key_data(jax.random.key(4)), 1, noise_scale=scale)
+    _, deltas, _ = ars.ask(config, state)
+    spread = np.asarray(deltas).std(axis=0)
+    assert spread[2:] == pytest.approx(0.25 * spread[:2], rel=0.2)
+    tree = jax.tree.map(np.asarray, checkpoints.state_tree(state, lambda t: {"w": t}))
+    ravel = lambda params: jnp.asarray(params["w"])  # noqa: E731
+    assert checkpoints.state_from_tree(tree, ravel, 100).noise_scale.tolist() == scale.tolist()
+    del tree["noise_scale"]  # as a checkpoint written before the scale existed
+    assert checkpoints.state_from_tree(tree, ravel, 100).noise_scale.tolist() == [1.0] * 4
 
 
 def test_population_is_antithetic_and_top_b_uses_the_best_directions():

@@ -99,6 +99,16 @@ def test_a_checkpoint_before_the_seam_gives_adam_its_moments_back():
     assert as_ars.step_state == {}
 
 
+def test_the_ll_noise_scale_lands_on_the_lls_coordinates_only():
+    config = trainer.TrainConfig(ars=ars.ARSConfig(directions=2, top=1, episodes=1),
+                                 max_steps=50, ll_noise_scale=0.25)
+    program = trainer.Trainers(size=1).get(config)
+    scale = program.unravel(runs.fresh_state(config, program).noise_scale)
+    values = {level: set(np.concatenate([np.ravel(x) for x in jax.tree.leaves(scale[level])]))
+              for level in ("high", "low")}
+    assert values == {"high": {1.0}, "low": {0.25}}
+
+
 def test_the_trainer_cache_keeps_recent_shapes_and_lets_go():
     cache = trainer.Trainers(size=1)
     small = trainer.TrainConfig(ars=ars.ARSConfig(directions=2, top=1, episodes=1), max_steps=50)

@@ -358,6 +358,8 @@ INVALID_TRAIN = [
     (["--minutes", "0"], "--minutes 0.0 must be a positive number"),
     (["--seed", "-1"], "--seed -1 must be zero or positive"),
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
+    (["--ll-noise-scale", "0"], "--ll-noise-scale 0.0 must be a positive number"),
+    (["--ll-from", "cliff", "--ll-noise-scale", "0.5"], "the loaded LL is frozen"),
     (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),
     (["--task", "cliff", "--pillars", "0"], "the cliff task has no pillars"),
     (["--task", "goal", "--pillars", "-1"], "--pillars -1 must not be negative"),

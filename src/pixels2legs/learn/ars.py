@@ -1,6 +1,7 @@
 """Augmented Random Search, variant V2-t (Mania, Guy and Recht 2018), as pure init / ask / tell.
 
-Per iteration: ``ask`` draws N directions delta_k ~ N(0, I) (zero on frozen coordinates) and
+Per iteration: ``ask`` draws N directions delta_k ~ N(0, I) (zero on frozen coordinates, and
+times ``noise_scale`` per coordinate: 1 but where a level is meant to move less) and
 returns the antithetic population theta + nu delta_k (rows 0..N-1) and theta - nu delta_k (rows
 N..2N-1); the caller scores every row; ``tell`` keeps the b directions with the largest
 max(r+, r-), and steps theta <- theta + alpha / (b sigma_R) sum_k (r+_k - r-_k) delta_k, with
@@ -93,6 +94,7 @@ class Normalizer:
 class ARSState:
     theta: jax.Array  # (P,) flat parameters
     trainable: jax.Array  # (P,) bool: False where frozen
+    noise_scale: jax.Array  # (P,) factor on each coordinate's directions (1: the paper's one nu)
     obs: RunningStats
     obs_frozen: jax.Array  # (dim,) bool: inputs whose statistics stay fixed (a frozen LL's)
     key: jax.Array  # uint32 PRNG key data
@@ -132,9 +134,12 @@ NO_HORIZON = 2 ** 31 - 1  # a horizon that cuts no episode
 
 
 def init(theta: jax.Array, key: jax.Array, obs_dim: int, trainable=None,
-         horizon: int = NO_HORIZON, step_state: dict | None = None) -> ARSState:
+         horizon: int = NO_HORIZON, step_state: dict | None = None,
+         noise_scale=None) -> ARSState:
     trainable = jnp.ones(theta.shape, bool) if trainable is None else jnp.asarray(trainable)
+    scale = jnp.ones(theta.shape) if noise_scale is None else noise_scale
     return ARSState(theta=jnp.asarray(theta, jnp.float32), trainable=trainable.astype(bool),
+                    noise_scale=jnp.asarray(scale, jnp.float32),
                     obs=stats_init(obs_dim), obs_frozen=jnp.zeros(obs_dim, bool),
                     key=jnp.asarray(key, jnp.uint32), iteration=jnp.int32(0),
                     horizon=jnp.int32(horizon), step_state=step_state or {})
@@ -153,7 +158,7 @@ def ask(config: ARSConfig, state: ARSState, rates: Rates | None = None):
     noise = (config.rates if rates is None else rates).noise
     key, k_directions = jax.random.split(state.key)
     shape = (config.directions, state.theta.shape[0])
-    deltas = jax.random.normal(k_directions, shape) * state.trainable
+    deltas = jax.random.normal(k_directions, shape) * (state.trainable * state.noise_scale)
     population = jnp.concatenate([state.theta + noise * deltas, state.theta - noise * deltas])
     return population, deltas, state.replace(key=key)
 
@@ -196,9 +201,9 @@ class ARS:
         return step_size * gradient, state
 
     def init(self, theta, key, obs_dim: int, trainable=None,
-             horizon: int = NO_HORIZON) -> ARSState:
+             horizon: int = NO_HORIZON, noise_scale=None) -> ARSState:
         return init(theta, key, obs_dim, trainable, horizon,
-                    self.step_state(jnp.asarray(theta, jnp.float32)))
+                    self.step_state(jnp.asarray(theta, jnp.float32)), noise_scale)
 
     def ask(self, state: ARSState, rates: Rates | None = None):
         return ask(self.config, state, rates)

@@ -71,6 +71,7 @@ def manager(run_dir: Path, keep: int = 3) -> ocp.CheckpointManager:
 
 def state_tree(state: ars.ARSState, unravel) -> dict:
     return {"params": unravel(state.theta), "trainable": state.trainable,
+            "noise_scale": state.noise_scale,
             "obs": {"count": state.obs.count, "mean": state.obs.mean, "m2": state.obs.m2},
             "obs_frozen": state.obs_frozen, "key": state.key, "iteration": state.iteration,
             "horizon": state.horizon, "step_state": state.step_state}
@@ -145,9 +146,10 @@ def _leaves(tree):
 def state_from_tree(tree: dict, ravel, max_steps: int,
                     strategy: ars.ARS | None = None) -> ars.ARSState:
     """The state of a checkpoint; one written before the horizon curriculum existed trained on
-    whole episodes of ``max_steps``. With ``strategy``, its step state is the saved one where the
-    checkpoint has it (Adam's moments were saved as ``mu`` and ``nu`` before the strategies had a
-    state of their own) and its fresh one where not; without, the saved one as it is."""
+    whole episodes of ``max_steps``, one written before ``noise_scale`` at one nu everywhere.
+    With ``strategy``, its step state is the saved one where the checkpoint has it (Adam's
+    moments were saved as ``mu`` and ``nu`` before the strategies had a state of their own) and
+    its fresh one where not; without, the saved one as it is."""
     obs = tree["obs"]
     theta = ravel(tree["params"])
     saved = tree.get("step_state", {k: tree[k] for k in ("mu", "nu") if k in tree})
@@ -157,6 +159,8 @@ def state_from_tree(tree: dict, ravel, max_steps: int,
         step_state = {k: step_state[k] if k in step_state and step_state[k].shape == v.shape
                       else v for k, v in fresh.items()}
     return ars.ARSState(theta=theta, trainable=jnp.asarray(tree["trainable"]),
+                        noise_scale=jnp.asarray(tree.get("noise_scale", jnp.ones(theta.shape)),
+                                                jnp.float32),
                         obs=ars.RunningStats(count=jnp.asarray(obs["count"]),
                                              mean=jnp.asarray(obs["mean"]),
                                              m2=jnp.asarray(obs["m2"])),

@@ -79,7 +79,7 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
     ``--hl-start free-space``, an HL cloned from the free-space rule, whose report goes to
     ``run_dir/hl_start.json``)."""
     if config.ll_from is None:
-        return trainer.initial_state(config.seed)
+        return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale)
     state = transfer_state(config, trainer)
     if config.hl_start == "free-space":
         saved = saved_start(run_dir, state) if run_dir is not None else None
@@ -142,7 +142,8 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
             f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
     checkpoints.check_params(low, trainer.template["low"], f"--ll-from {config.ll_from}")
     return trainer.initial_state(config.seed, ll_params=low,
-                                 freeze_ll=not config.finetune_ll, ll_stats=stats)
+                                 freeze_ll=not config.finetune_ll, ll_stats=stats,
+                                 ll_noise_scale=config.ll_noise_scale)
 
 
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:

@@ -44,6 +44,7 @@ class TrainConfig:
     checkpoint_every: int = 10
     ll_from: str | None = None  # checkpoint whose LL is loaded
     finetune_ll: bool = False  # train the loaded LL instead of freezing it
+    ll_noise_scale: float = 1.0  # the LL's ARS directions times this (1: the paper's one nu)
     task_frame: str = "world"  # axes of the HL's task input, where the task has one
     hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
     pillars: int | None = None  # pillars in a maze task's arena (None: the task's own)
@@ -65,6 +66,7 @@ class TrainConfig:
         self._check_pillars()
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
+        self._check_ll_noise_scale()
         self._check_hl_start()
         optimizers.check(self.ars.optimizer)
 
@@ -76,6 +78,13 @@ class TrainConfig:
                              "leave --pillars out")
         if self.pillars < 0:
             raise ValueError(f"--pillars {self.pillars} must not be negative (0: an open arena)")
+
+    def _check_ll_noise_scale(self) -> None:
+        if not 0 < self.ll_noise_scale < float("inf"):
+            raise ValueError(f"--ll-noise-scale {self.ll_noise_scale} must be a positive number")
+        if self.ll_noise_scale != 1.0 and self.ll_from is not None and not self.finetune_ll:
+            raise ValueError(f"--ll-noise-scale {self.ll_noise_scale}: the loaded LL is frozen "
+                             "and gets no noise; add --finetune-ll or leave the scale out")
 
     def _check_hl_start(self) -> None:
         if self.hl_start not in hl_rule.HL_STARTS:
@@ -208,19 +217,26 @@ class Trainer:
     def ravel(self, params) -> jax.Array:
         return ravel_pytree(params)[0]
 
+    def per_level(self, params, high: float, low: float) -> jax.Array:
+        """A flat vector shaped like ``params``: ``high`` on the HL's coordinates, ``low`` on
+        the LL's."""
+        return self.ravel({"high": jax.tree.map(lambda x: jnp.full_like(x, high), params["high"]),
+                           "low": jax.tree.map(lambda x: jnp.full_like(x, low), params["low"])})
+
     def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
-                      ll_stats: ars.RunningStats | None = None) -> ars.ARSState:
-        """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``)."""
+                      ll_stats: ars.RunningStats | None = None,
+                      ll_noise_scale: float = 1.0) -> ars.ARSState:
+        """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``), whose
+        directions are ``ll_noise_scale`` times the HL's."""
         params = self.policy.init(jax.random.key(seed))
         if ll_params is not None:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
-        trainable = self.ravel({"high": jax.tree.map(jnp.ones_like, params["high"]),
-                                "low": jax.tree.map(lambda x: jnp.full_like(x, not freeze_ll),
-                                                    params["low"])}) > 0
+        trainable = self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0
+        scale = self.per_level(params, 1.0, ll_noise_scale)
         horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
         state = self.strategy.init(self.ravel(params),
                                    jax.random.key_data(jax.random.key(seed + 1)),
-                                   self.hierarchy.obs_dim, trainable, horizon)
+                                   self.hierarchy.obs_dim, trainable, horizon, scale)
         if ll_stats is not None:
             state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim, freeze_ll)
         return state
