@@ -9,7 +9,8 @@ on that LL) drives it with a strong turn towards the goal in the goal-finding ar
 pillars, and with the usual rule among the pillars. Without pillars nothing but the LL's speed,
 turning and balance stops it: its success there bounds what any HL can reach with that LL.
 ``--scales`` asks whether the LL turns faster when its weights on the command grow (as a larger
-command would make it).
+command would make it); ``--gains`` and ``--goal-gains`` run the rule among the pillars at each
+pair of its turn towards free space and towards the goal.
 Prints one JSON line per measurement.
 """
 
@@ -61,6 +62,10 @@ def main(argv=None) -> None:
                         help="the rule's turn towards the goal without pillars")
     parser.add_argument("--scales", type=float, nargs="+", default=[1.0],
                         help="also measure the grid with the LL's command weights scaled")
+    parser.add_argument("--gains", type=float, nargs="+", default=[hl_rule.Rule.gain],
+                        help="among the pillars: the rule's turn towards free space")
+    parser.add_argument("--goal-gains", type=float, nargs="+", default=[1.0],
+                        help="among the pillars: the rule's turn towards the goal")
     args = parser.parse_args(argv)
     evaluation = Evaluation(args.checkpoint).on("goal", pillars=PILLARS)
     for scale in args.scales:
@@ -68,7 +73,9 @@ def main(argv=None) -> None:
               flush=True)
     rule = hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
                              evaluation.normalizer)
-    for pillars, gain, goal_gain in ((0, 0.0, args.goal_gain), (PILLARS, rule.gain, 1.0)):
+    settings = [(0, 0.0, args.goal_gain)] + [(PILLARS, gain, goal_gain) for gain in args.gains
+                                             for goal_gain in args.goal_gains]
+    for pillars, gain, goal_gain in settings:
         rule = dataclasses.replace(rule, gain=gain, goal_gain=goal_gain)
         print(json.dumps(rule_on(evaluation, pillars, rule, args.episodes)), flush=True)
 

@@ -17,6 +17,7 @@ not found it; a low one means the design stops it. Prints the mean return and ho
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 
 import jax.numpy as jnp
@@ -35,14 +36,22 @@ def bearing_sin(task_obs, frame: str = "world"):
         jnp.linalg.norm(offset) + 1e-6)
 
 
-def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0):
-    """``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's output in
-    [-1, 1]; -1, the default, the shortest)."""
+def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0) -> Evaluation:
+    """A copy of ``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's
+    output in [-1, 1]; -1, the default, the shortest). Its trainer and hierarchy are copies with
+    their own compiled episodes: trainers are shared by shape within a process, and a compiled
+    program would keep the HL it was traced with."""
     def think(params, norm, walker):
         return policy.HighOutput(command_of(walker), jnp.float32(duration))
 
-    evaluation.trainer.hierarchy.think = think
-    return evaluation
+    hierarchy = copy.copy(evaluation.trainer.hierarchy)
+    hierarchy.think = think
+    trainer = copy.copy(evaluation.trainer)
+    trainer.hierarchy = hierarchy
+    trainer.episodes = trainer.jit(hierarchy.run, static_argnums=3)
+    driven = copy.copy(evaluation)
+    driven.trainer = trainer
+    return driven
 
 
 def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):

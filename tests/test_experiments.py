@@ -241,8 +241,6 @@ def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_dri
 
 
 def test_a_planners_hold_is_the_hl_output_that_the_rollout_holds_that_long():
-    import numpy as np
-
     from pixels2legs.learn.rollout import duration_steps
     for hold in (0.1, 0.3, 0.6):
         steps = int(duration_steps(np.float32(map_oracle.hl_output(hold, 0.002)), 50))
@@ -261,3 +259,19 @@ def test_the_gaits_speed_is_its_forward_walk_and_its_fall_the_first_low_trunk():
     assert upright["drift_late"] == pytest.approx(0.1, abs=0.002)
     position[600:, 2] = 0.1
     assert tg_speed.summary((2.5, 0.4, -0.1), position, dt)["fell_s"] == pytest.approx(1.2)
+
+
+def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer_alone():
+    import jax.numpy as jnp
+
+    from pixels2legs.learn.evaluation import Evaluation
+    base = Evaluation("maze")
+    shared_think, shared_episodes = base.trainer.hierarchy.think, base.trainer.episodes
+    first = oracle_hl.with_hl(base, lambda walker: jnp.zeros(2))
+    second = oracle_hl.with_hl(base, lambda walker: jnp.ones(2), duration=0.5)
+    assert base.trainer.hierarchy.think == shared_think
+    assert base.trainer.episodes is shared_episodes
+    assert first.trainer.episodes is not second.trainer.episodes
+    walker = None  # think ignores its inputs here but for the walker handed to command_of
+    assert second.trainer.hierarchy.think(None, None, walker).command.tolist() == [1.0, 1.0]
+    assert float(first.trainer.hierarchy.think(None, None, walker).duration) == -1.0
