@@ -95,9 +95,9 @@ def flags() -> list[Flag]:
         F("--finetune-ll", ("finetune_ll",),
           dict(action="store_true", help="train the loaded LL too")),
         F("--ll-noise-scale", ("ll_noise_scale",),
-          dict(type=float, metavar="S", help="the LL's ARS noise (and so its step) times S, "
-               "e.g. 0.25 to fine-tune a walking LL without breaking its gait (default 1: the "
-               "paper's one noise for both levels; not with a frozen LL)")),
+          dict(type=float, metavar="S", help="the LL's ARS noise (and so its V2-t step) times "
+               "S, e.g. 0.25 to fine-tune a walking LL without breaking its gait (default 1: "
+               "the paper's one noise for both levels; not with a frozen LL)")),
     ]
 
 
