@@ -60,10 +60,11 @@ def summary(setting, position: np.ndarray, dt: float) -> dict:
 def main(argv=None) -> None:
     args = parse_args(argv)
     settings = list(itertools.product(args.frequency, args.intensity, args.height))
-    for name, values in zip(pmtg.PARAM_NAMES, zip(*settings)):
-        low, high = pmtg.RANGES[name]
-        if not all(low <= v <= high for v in values):
-            raise SystemExit(f"--{name} values must lie in [{low}, {high}]")
+    try:
+        for setting in settings:
+            pmtg.make_params(*setting)  # its one-line error names a value out of range
+    except ValueError as error:
+        raise SystemExit(str(error)) from None
     position, dt = rollouts(settings, args.seconds)
     for setting, path in zip(settings, position):
         print(json.dumps(summary(setting, path, dt)), flush=True)

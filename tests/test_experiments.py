@@ -272,6 +272,6 @@ def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer
     assert base.trainer.hierarchy.think == shared_think
     assert base.trainer.episodes is shared_episodes
     assert first.trainer.episodes is not second.trainer.episodes
-    walker = None  # think ignores its inputs here but for the walker handed to command_of
-    assert second.trainer.hierarchy.think(None, None, walker).command.tolist() == [1.0, 1.0]
-    assert float(first.trainer.hierarchy.think(None, None, walker).duration) == -1.0
+    # these command_of ignore the walker, so think runs without one
+    assert second.trainer.hierarchy.think(None, None, None).command.tolist() == [1.0, 1.0]
+    assert float(first.trainer.hierarchy.think(None, None, None).duration) == -1.0
