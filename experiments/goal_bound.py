@@ -4,10 +4,12 @@
 
 The LL of ``CHECKPOINT`` (a maze or goal checkpoint, or a shipped policy: ``maze`` holds the
 shipped cliff LL) is first held at every command of an 11 x 11 grid for 2 s from standing: its
-fastest straight walk and fastest turns. Then the free-space rule (``hl_rule.Rule``, calibrated
-on that LL) drives it with a strong turn towards the goal in the goal-finding arena without
-pillars, and with the usual rule among the pillars. Without pillars nothing but the LL's speed,
-turning and balance stops it: its success there bounds what any HL can reach with that LL.
+fastest straight walk (``straight_speed`` over the whole 2 s, the start from standing included;
+``steady_straight_speed`` over the second second) and fastest turns. Then the free-space rule
+(``hl_rule.Rule``, calibrated on that LL) drives it with a strong turn towards the goal in the
+goal-finding arena without pillars, and with the usual rule among the pillars. Without pillars
+nothing but the LL's speed, turning and balance stops it: its success there bounds what any HL
+can reach with that LL.
 ``--scales`` asks whether the LL turns faster when its weights on the command grow (as a larger
 command would make it); ``--gains`` and ``--goal-gains`` run the rule among the pillars at each
 pair of its turn towards free space and towards the goal.
@@ -21,7 +23,9 @@ import dataclasses
 import json
 
 import jax.numpy as jnp
+import numpy as np
 
+import map_oracle
 import oracle_hl
 from pixels2legs.envs import maze
 from pixels2legs.learn import hl_rule
@@ -43,8 +47,16 @@ def grid_summary(evaluation: Evaluation, scale: float = 1.0) -> dict:
     return {"command_scale": scale, "commands": len(held.commands),
             "upright": int(upright.sum()),
             "straight_speed": float(forward[straight].max()) / seconds if straight.any() else 0.0,
+            "steady_straight_speed": steady_straight_speed(map_oracle.moves_of(held)),
             "left_turn_rate": float(turn[upright].max()) / seconds,
             "right_turn_rate": float(turn[upright].min()) / seconds}
+
+
+def steady_straight_speed(moves: map_oracle.Moves) -> float:
+    """The fastest walk ahead (m/s) over the holds' second half among the moves that turn less
+    than a straight walk may (``hl_rule.STRAIGHT_TURN`` over the whole hold); 0 if none."""
+    straight = np.abs(moves.turn) < hl_rule.STRAIGHT_TURN / hl_rule.CALIBRATION_SECONDS
+    return float(moves.ahead[straight].max()) if straight.any() else 0.0
 
 
 def rule_on(evaluation: Evaluation, pillars: int, rule: hl_rule.Rule, episodes: int) -> dict:

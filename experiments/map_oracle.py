@@ -80,8 +80,13 @@ class Moves:
 
 
 def steady_moves(evaluation: Evaluation) -> Moves:
-    held = hl_rule.calibration_walks(evaluation.trainer.hierarchy, evaluation.params,
-                                     evaluation.normalizer)
+    return moves_of(hl_rule.calibration_walks(evaluation.trainer.hierarchy, evaluation.params,
+                                              evaluation.normalizer))
+
+
+def moves_of(held) -> Moves:
+    """The upright walks of ``held`` (``walks.LatentWalks``) over their second half: by then the
+    start from standing is over."""
     upright = hl_rule.outcomes(held)[2]
     mid, seconds = held.yaw.shape[1] // 2, hl_rule.CALIBRATION_SECONDS / 2
     yaw = held.yaw[:, mid]

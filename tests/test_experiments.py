@@ -16,6 +16,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import best_member  # noqa: E402
 import common  # noqa: E402
+import goal_bound  # noqa: E402
 import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
 import map_oracle  # noqa: E402
@@ -238,6 +239,25 @@ def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_dri
     np.testing.assert_allclose(heading, 0.0, atol=1e-6)
     np.testing.assert_allclose(predicted, 0.3, rtol=1e-6)
     assert upright.all()
+
+
+def test_the_steady_speed_leaves_out_the_start_from_standing_and_the_turning_walks():
+    from pixels2legs.learn import hl_rule, walks
+    steps = 10  # over the calibration's 2 s: 0.2 s a step
+    second = steps // 2
+    ahead = np.zeros((3, steps + 1))
+    ahead[:, second:] = np.linspace(0, 1, steps - second + 1) * [[2.0], [1.6], [1.0]]
+    yaw = np.zeros((3, steps + 1))
+    yaw[0] = np.linspace(0, 1.0, steps + 1)  # the fastest walk turns 1 rad: not straight
+    held = walks.LatentWalks(commands=np.eye(3)[:, :2], xy=np.stack([ahead, 0 * ahead], -1),
+                             yaw=yaw, height=np.full((3, steps + 1), 0.5))
+    moves = map_oracle.moves_of(held)
+    seconds = hl_rule.CALIBRATION_SECONDS / 2
+    np.testing.assert_allclose(moves.ahead[1:], np.array([1.6, 1.0]) / seconds, rtol=1e-5)
+    assert moves.ahead[0] > moves.ahead[1]  # the fastest, but it turns
+    assert goal_bound.steady_straight_speed(moves) == pytest.approx(1.6 / seconds, rel=1e-5)
+    held.height[1, -1] = 0.1  # the second walk falls: none left but the slowest
+    assert goal_bound.steady_straight_speed(map_oracle.moves_of(held)) == pytest.approx(1.0)
 
 
 def test_a_planners_hold_is_the_hl_output_that_the_rollout_holds_that_long():
