@@ -10,12 +10,19 @@ trunk's centre (0.45 is the map planner's; 0.25 is the footprint's half width pl
 prints one JSON line per pillar count and clearance: the walk's median and 90th percentile (m),
 and the share of worlds whose walk fits the 12 s episode at each of ``--speeds`` (m/s), with no
 time to turn. What is left over is all the time the robot has to turn and to slow down.
+
+``--turn-radius R ...`` adds the walk of a robot that cannot turn tighter than R m, from the
+start's own heading (``turning_walks``): a lattice of 0.1 m cells and 64 headings whose moves
+are 0.4 m straight or an arc of radius R turning about 0.4 m's worth, each costing the distance
+it moves (at least its arc). Its coarse headings overstate walks: 8.39 m (median) in the open
+arena at 0.3 m, where the exact straight walk is 7.28 m.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 
 import jax
 import jax.numpy as jnp
@@ -46,6 +53,77 @@ def shortest_walks(pillars: int, episodes: int, clearances) -> np.ndarray:
     return np.asarray(to_centre) - config.goal_radius
 
 
+LATTICE_CELL = 0.1  # m
+LATTICE_HEADINGS = 64
+LATTICE_MOVE = 0.4  # m, about what each move of the turning lattice covers
+LATTICE_SWEEPS = 400  # relaxations of the lattice: more than the moves of any walk
+
+
+def lattice_moves(radius: float):
+    """The turning lattice's three moves (heading bins turned, cost per heading, cell shifts
+    per heading): straight, and left and right arcs of ``radius`` m."""
+    bin_angle = 2 * math.pi / LATTICE_HEADINGS
+    bins = max(1, round(LATTICE_MOVE / (radius * bin_angle)))
+    moves = []
+    for turned in (-bins, 0, bins):
+        arc = LATTICE_MOVE if turned == 0 else radius * abs(turned) * bin_angle
+        chord = arc if turned == 0 else 2 * radius * math.sin(abs(turned) * bin_angle / 2)
+        mid = bin_angle * (np.arange(LATTICE_HEADINGS) + turned / 2)
+        di = np.round(chord * np.cos(mid) / LATTICE_CELL).astype(int)
+        dj = np.round(chord * np.sin(mid) / LATTICE_CELL).astype(int)
+        cost = np.maximum(LATTICE_CELL * np.hypot(di, dj), 0.0 if turned == 0 else arc)
+        moves.append((turned, jnp.asarray(cost)[:, None, None], di, dj))
+    return moves
+
+
+def turning_walk(goal, pillars, yaw, half: float, pillar_half: float, goal_radius: float,
+                 clearance: float, radius: float):
+    """Metres from the arena's middle, facing ``yaw``, into the goal's disc for a robot that
+    turns no tighter than ``radius``: the lattice's cost to go, relaxed ``LATTICE_SWEEPS`` times
+    over its moves, with cells within ``clearance`` of a pillar's side (or a wall's
+    ``map_oracle.WALL_CLEARANCE``) blocked."""
+    cells = int(round(2 * half / LATTICE_CELL))
+    centres = (jnp.arange(cells) + 0.5) * LATTICE_CELL - half
+    grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)
+    near = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1) < pillar_half + clearance
+    blocked = jnp.any(near, -1) | (jnp.max(jnp.abs(grid), -1) > half - map_oracle.WALL_CLEARANCE)
+    at_goal = (jnp.linalg.norm(grid - goal, axis=-1) < goal_radius)[None]
+    moves, pad = lattice_moves(radius), 8
+
+    def relax(_, to_go):
+        padded = jnp.pad(to_go, ((0, 0), (pad, pad), (pad, pad)), constant_values=map_oracle.FAR)
+        best = to_go
+        for turned, cost, di, dj in moves:
+            after = jnp.roll(padded, -turned, axis=0)  # heading h moves on at h + turned
+            shifted = jnp.stack([after[h, pad + di[h]:pad + di[h] + cells,
+                                       pad + dj[h]:pad + dj[h] + cells]
+                                 for h in range(LATTICE_HEADINGS)])
+            best = jnp.minimum(best, shifted + cost)
+        return jnp.where(blocked[None], map_oracle.FAR, jnp.where(at_goal, 0.0, best))
+
+    start = jnp.where(at_goal, 0.0, map_oracle.FAR).repeat(LATTICE_HEADINGS, 0)
+    to_go = jax.lax.fori_loop(0, LATTICE_SWEEPS, relax, start)
+    heading = jnp.round(jnp.mod(yaw, 2 * math.pi) * LATTICE_HEADINGS / (2 * math.pi))
+    mid = cells // 2  # the four cells round the arena's middle
+    return jnp.min(to_go[heading.astype(jnp.int32) % LATTICE_HEADINGS, mid - 1:mid + 1,
+                         mid - 1:mid + 1])
+
+
+def turning_walks(pillars: int, episodes: int, clearance: float, radius: float) -> np.ndarray:
+    """(episodes,) ``turning_walk`` on the evaluation worlds, each from its start's heading."""
+    task = tasks.make("goal", num_pillars=pillars)
+    config = task.config
+    keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
+    worlds, qpos = jax.vmap(task.sample_world)(keys)
+    yaws = 2 * np.arctan2(np.asarray(qpos[:, 6]), np.asarray(qpos[:, 3]))
+    centres = worlds.geom_pos[:, task.pillars, :2]
+    walk = jax.jit(lambda goal, p, yaw: turning_walk(
+        goal, p, yaw, config.arena / 2, config.pillar_size / 2, config.goal_radius, clearance,
+        radius))
+    return np.array([float(walk(worlds.goal[i], centres[i], yaws[i]))
+                     for i in range(episodes)])
+
+
 def summary(walk: np.ndarray, seconds: float, speeds) -> dict:
     return {"walk_m_median": round(float(np.median(walk)), 2),
             "walk_m_p90": round(float(np.percentile(walk, 90)), 2),
@@ -60,6 +138,8 @@ def main(argv=None) -> None:
                         default=[0.25, map_oracle.PILLAR_CLEARANCE])
     parser.add_argument("--episodes", type=int, default=256)
     parser.add_argument("--speeds", type=float, nargs="+", default=[0.6, 0.7, 0.75, 0.8, 1.0])
+    parser.add_argument("--turn-radius", type=float, nargs="*", default=[],
+                        help="also the walks that turn no tighter than these radii (m)")
     args = parser.parse_args(argv)
     task = tasks.make("goal")
     seconds = task.config.max_steps * float(task.model.opt.timestep)
@@ -69,6 +149,12 @@ def main(argv=None) -> None:
             print(json.dumps({"pillars": pillars, "clearance": clearance,
                               "episodes": args.episodes, "seconds": seconds,
                               **summary(walk, seconds, args.speeds)}), flush=True)
+            for radius in args.turn_radius:
+                walk = turning_walks(pillars, args.episodes, clearance, radius)
+                print(json.dumps({"pillars": pillars, "clearance": clearance,
+                                  "turn_radius": radius, "episodes": args.episodes,
+                                  "seconds": seconds, **summary(walk, seconds, args.speeds)}),
+                      flush=True)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,13 @@ from the robot's heading, read from the raw task input (either frame). (Runs bef
 2026-12-20 clipped ``straight + gain * (left - right)`` first, then added the goal term.)
 A high return means the design (LL, camera, HL rate, footprint) allows avoidance and ARS has
 not found it; a low one means the design stops it. Prints the mean return and how episodes end.
+
+``--rule gap`` (goal finding) steers instead towards the heading nearest the goal's bearing along
+which nothing seen lies within ``--reach`` m ahead and ``--width`` m aside of the trunk's path
+(``gap_heading``), turning by ``--gain`` per radian; its straight command and left turn are
+calibrated on the checkpoint's LL (``hl_rule.calibrate``):
+
+    python experiments/oracle_hl.py RUN/checkpoints/N --task goal --rule gap --gain 2
 """
 
 from __future__ import annotations
@@ -19,9 +26,12 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import math
 
 import jax.numpy as jnp
+import numpy as np
 
+from pixels2legs.envs import camera
 from pixels2legs.learn import hl_rule, policy
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
@@ -61,6 +71,53 @@ def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
         task.depth(walker.env), bearing_sin(walker.env.task_obs, frame)))
 
 
+HEAD_AHEAD = 0.29  # m from the trunk's centre to the camera (mjcf/laikago.xml, site "head")
+GAP_HEADINGS = 73  # candidate headings over the full turn, 5 degrees apart
+
+
+def seen_points(image, config: camera.CameraConfig, rows: int):
+    """(ahead, left) in m from the trunk's centre of the nearest thing in each column of the
+    normalized depth image's upper ``rows`` rows, and whether the column saw anything."""
+    half = math.tan(math.radians(config.fov_deg) / 2)
+    cols = image.shape[1]
+    lefts = jnp.asarray(-(2 * (np.arange(cols) + 0.5) / cols - 1) * half)
+    depth = jnp.min(image[:rows], axis=0) * config.max_range
+    return depth + HEAD_AHEAD, depth * lefts, depth < config.max_range * (1 - 1e-4)
+
+
+def gap_heading(image, bearing, config: camera.CameraConfig, reach: float, width: float,
+                rows: int):
+    """The heading (rad, + left of the trunk's) nearest ``bearing`` along which nothing seen lies
+    within ``reach`` m ahead and ``width`` m aside; unseen directions count as free."""
+    ahead, left, seen = seen_points(image, config, rows)
+    headings = jnp.linspace(-math.pi, math.pi, GAP_HEADINGS)
+    ux, uy = jnp.cos(headings)[:, None], jnp.sin(headings)[:, None]
+    along, aside = ahead * ux + left * uy, jnp.abs(ahead * uy - left * ux)
+    blocked = jnp.any(seen & (along > 0) & (along < reach) & (aside < width), axis=1)
+    off = jnp.abs(jnp.angle(jnp.exp(1j * (headings - bearing))))
+    return headings[jnp.argmin(off + 2 * math.pi * blocked)]
+
+
+def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: float,
+             rows: int | None = None):
+    """``evaluation`` whose HL turns towards ``gap_heading`` (goal finding, robot frame), by
+    ``rule.gain`` per radian."""
+    if evaluation.config.task_frame != "robot":
+        raise SystemExit("--rule gap reads the goal's bearing in the robot frame; give a "
+                         "checkpoint trained with --task-frame robot")
+    task = evaluation.trainer.hierarchy.task
+    config = task.config.camera
+    rows = rows or config.resolution // 2
+
+    def command_of(walker):
+        obs = walker.env.task_obs
+        heading = gap_heading(task.depth(walker.env), jnp.arctan2(obs[3], obs[2]), config,
+                              reach, width, rows)
+        return rule.steer(rule.gain * heading)
+
+    return with_hl(evaluation, command_of)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", help="a maze or goal checkpoint with a 2-D latent")
@@ -72,15 +129,29 @@ def main(argv=None) -> None:
                         help="turn towards the goal (maze: the origin; negative turns away)")
     parser.add_argument("--task", default=None, help="run on this task (default: its own)")
     parser.add_argument("--episodes", type=int, default=32)
+    parser.add_argument("--rule", choices=("free-space", "gap"), default="free-space")
+    parser.add_argument("--reach", type=float, default=1.5, help="--rule gap: m looked ahead")
+    parser.add_argument("--width", type=float, default=0.4,
+                        help="--rule gap: m kept free each side of the path")
+    parser.add_argument("--pillars", type=int, default=None, help="among N pillars")
     args = parser.parse_args(argv)
-    evaluation = Evaluation(args.checkpoint).on(args.task)
-    rule = hl_rule.Rule(straight=(args.forward, args.straight), left_turn=(0.0, 1.0),
-                        gain=args.gain, goal_gain=args.goal_gain)
-    evaluation = with_oracle(evaluation, rule)
+    evaluation = Evaluation(args.checkpoint).on(args.task, pillars=args.pillars)
+    if args.rule == "gap":
+        rule = hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
+                                 evaluation.normalizer)
+        rule = hl_rule.Rule(rule.straight, rule.left_turn, gain=args.gain)
+        evaluation = with_gap(evaluation, rule, args.reach, args.width)
+        described = {"reach": args.reach, "width": args.width, "straight": rule.straight,
+                     "left_turn": rule.left_turn}
+    else:
+        rule = hl_rule.Rule(straight=(args.forward, args.straight), left_turn=(0.0, 1.0),
+                            gain=args.gain, goal_gain=args.goal_gain)
+        evaluation = with_oracle(evaluation, rule)
+        described = {"goal_gain": args.goal_gain, "straight": args.straight,
+                     "forward": args.forward}
     episodes = evaluation.run(args.episodes, EVALUATION_SEED)
-    print(json.dumps({"task": evaluation.config.task, "gain": args.gain,
-                      "goal_gain": args.goal_gain, "straight": args.straight,
-                      "forward": args.forward,
+    print(json.dumps({"checkpoint": args.checkpoint, "task": evaluation.config.task,
+                      "rule": args.rule, "gain": args.gain, **described,
                       **summarize(evaluation.config.task, episodes)}))
 
 

@@ -174,6 +174,20 @@ def test_the_oracle_reads_the_goals_bearing_from_either_frames_task_input():
     assert float(oracle_hl.bearing_sin(robot_frame, "robot")) == pytest.approx(1.0)
 
 
+def test_the_gap_rule_keeps_the_bearing_when_free_and_steers_past_a_pillar_ahead():
+    import jax.numpy as jnp
+    from pixels2legs.envs import camera
+    config = camera.CameraConfig()
+    open_floor = jnp.ones((16, 16))
+    assert float(oracle_hl.gap_heading(open_floor, 0.3, config, 1.5, 0.4, 8)) == pytest.approx(
+        0.3, abs=0.05)
+    pillar = open_floor.at[:8, 6:10].set(1.0 / config.max_range)  # 1 m ahead, in the middle
+    heading = float(oracle_hl.gap_heading(pillar, 0.0, config, 1.5, 0.4, 8))
+    assert 0.2 < abs(heading) < 1.0  # past the pillar's edge, not straight on, not turned back
+    ahead, left, seen = oracle_hl.seen_points(pillar, config, 8)
+    assert bool(seen[7]) and not bool(seen[0])
+    assert float(ahead[7]) == pytest.approx(1.0 + oracle_hl.HEAD_AHEAD)
+
 def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one():
     import jax.numpy as jnp
     field = map_oracle.Field(reach=1.5, push=0.6)
@@ -216,6 +230,20 @@ def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_
     assert np.any(wide > tight + 0.1)  # a wider berth costs a longer way somewhere
     fits = goal_paths.summary(np.array([6.0, 8.0]), 10.0, [0.7, 1.0])
     assert fits["fits_at_0.7_m_per_s"] == 0.5 and fits["fits_at_1_m_per_s"] == 1.0
+
+def test_a_robot_that_turns_wide_walks_further_to_a_goal_behind_it_and_a_pillar_makes_it_detour():
+    import math
+    import jax.numpy as jnp
+    goal, none = jnp.array([1.2, 0.0]), jnp.zeros((0, 2))
+
+    def walk(yaw, radius, pillars=none):
+        return float(goal_paths.turning_walk(goal, pillars, yaw, 3.0, 0.2, 0.5, 0.25, radius))
+
+    ahead = walk(0.0, 0.5)
+    assert 0.6 < ahead < 1.0  # 0.7 m to the goal's disc, straight on
+    behind_tight, behind_wide = walk(math.pi, 0.3), walk(math.pi, 1.0)
+    assert ahead < behind_tight < behind_wide < 100
+    assert walk(0.0, 0.5, jnp.array([[0.55, 0.0]])) > ahead + 0.2  # round a pillar in the way
 
 
 def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_drifts_has():
