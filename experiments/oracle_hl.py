@@ -31,7 +31,7 @@ import math
 import jax.numpy as jnp
 import numpy as np
 
-from pixels2legs.envs import camera
+from pixels2legs.envs import camera, world
 from pixels2legs.learn import hl_rule, policy
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
@@ -71,25 +71,25 @@ def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
         task.depth(walker.env), bearing_sin(walker.env.task_obs, frame)))
 
 
-HEAD_AHEAD = 0.29  # m from the trunk's centre to the camera (mjcf/laikago.xml, site "head")
 GAP_HEADINGS = 73  # candidate headings over the full turn, 5 degrees apart
 
 
-def seen_points(image, config: camera.CameraConfig, rows: int):
+def seen_points(image, config: camera.CameraConfig, rows: int, lens_ahead: float):
     """(ahead, left) in m from the trunk's centre of the nearest thing in each column of the
-    normalized depth image's upper ``rows`` rows, and whether the column saw anything."""
+    normalized depth image's upper ``rows`` rows, and whether the column saw anything; the lens
+    sits ``lens_ahead`` m in front of the trunk's centre."""
     half = math.tan(math.radians(config.fov_deg) / 2)
     cols = image.shape[1]
     lefts = jnp.asarray(-(2 * (np.arange(cols) + 0.5) / cols - 1) * half)
     depth = jnp.min(image[:rows], axis=0) * config.max_range
-    return depth + HEAD_AHEAD, depth * lefts, depth < config.max_range * (1 - 1e-4)
+    return depth + lens_ahead, depth * lefts, depth < config.max_range * (1 - 1e-4)
 
 
 def gap_heading(image, bearing, config: camera.CameraConfig, reach: float, width: float,
-                rows: int):
+                rows: int, lens_ahead: float):
     """The heading (rad, + left of the trunk's) nearest ``bearing`` along which nothing seen lies
     within ``reach`` m ahead and ``width`` m aside; unseen directions count as free."""
-    ahead, left, seen = seen_points(image, config, rows)
+    ahead, left, seen = seen_points(image, config, rows, lens_ahead)
     headings = jnp.linspace(-math.pi, math.pi, GAP_HEADINGS)
     ux, uy = jnp.cos(headings)[:, None], jnp.sin(headings)[:, None]
     along, aside = ahead * ux + left * uy, jnp.abs(ahead * uy - left * ux)
@@ -108,11 +108,12 @@ def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: fl
     task = evaluation.trainer.hierarchy.task
     config = task.config.camera
     rows = rows or config.resolution // 2
+    lens_ahead = float(task.model.site_pos[world.head_site(task.model)][0])
 
     def command_of(walker):
         obs = walker.env.task_obs
         heading = gap_heading(task.depth(walker.env), jnp.arctan2(obs[3], obs[2]), config,
-                              reach, width, rows)
+                              reach, width, rows, lens_ahead)
         return rule.steer(rule.gain * heading)
 
     return with_hl(evaluation, command_of)

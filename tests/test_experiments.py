@@ -179,14 +179,14 @@ def test_the_gap_rule_keeps_the_bearing_when_free_and_steers_past_a_pillar_ahead
     from pixels2legs.envs import camera
     config = camera.CameraConfig()
     open_floor = jnp.ones((16, 16))
-    assert float(oracle_hl.gap_heading(open_floor, 0.3, config, 1.5, 0.4, 8)) == pytest.approx(
-        0.3, abs=0.05)
+    assert float(oracle_hl.gap_heading(open_floor, 0.3, config, 1.5, 0.4, 8, 0.29)) == (
+        pytest.approx(0.3, abs=0.05))
     pillar = open_floor.at[:8, 6:10].set(1.0 / config.max_range)  # 1 m ahead, in the middle
-    heading = float(oracle_hl.gap_heading(pillar, 0.0, config, 1.5, 0.4, 8))
+    heading = float(oracle_hl.gap_heading(pillar, 0.0, config, 1.5, 0.4, 8, 0.29))
     assert 0.2 < abs(heading) < 1.0  # past the pillar's edge, not straight on, not turned back
-    ahead, left, seen = oracle_hl.seen_points(pillar, config, 8)
+    ahead, left, seen = oracle_hl.seen_points(pillar, config, 8, 0.29)
     assert bool(seen[7]) and not bool(seen[0])
-    assert float(ahead[7]) == pytest.approx(1.0 + oracle_hl.HEAD_AHEAD)
+    assert float(ahead[7]) == pytest.approx(1.29) and float(left[7]) > 0 > float(left[8])
 
 def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one():
     import jax.numpy as jnp
