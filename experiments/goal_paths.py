@@ -81,14 +81,15 @@ def turning_walk(goal, pillars, yaw, half: float, pillar_half: float, goal_radiu
     """Metres from the arena's middle, facing ``yaw``, into the goal's disc for a robot that
     turns no tighter than ``radius``: the lattice's cost to go, relaxed ``LATTICE_SWEEPS`` times
     over its moves, with cells within ``clearance`` of a pillar's side (or a wall's
-    ``map_oracle.WALL_CLEARANCE``) blocked."""
+    ``map_oracle.WALL_CLEARANCE``) blocked where a move ends (not along it)."""
     cells = int(round(2 * half / LATTICE_CELL))
     centres = (jnp.arange(cells) + 0.5) * LATTICE_CELL - half
     grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)
     near = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1) < pillar_half + clearance
     blocked = jnp.any(near, -1) | (jnp.max(jnp.abs(grid), -1) > half - map_oracle.WALL_CLEARANCE)
     at_goal = (jnp.linalg.norm(grid - goal, axis=-1) < goal_radius)[None]
-    moves, pad = lattice_moves(radius), 8
+    moves = lattice_moves(radius)
+    pad = 1 + max(int(np.abs(shift).max()) for _, _, di, dj in moves for shift in (di, dj))
 
     def relax(_, to_go):
         padded = jnp.pad(to_go, ((0, 0), (pad, pad), (pad, pad)), constant_values=map_oracle.FAR)
