@@ -33,13 +33,20 @@ from pixels2legs.envs import tasks
 from pixels2legs.learn.evaluation import EVALUATION_SEED
 
 
+def evaluation_worlds(pillars: int, episodes: int):
+    """(the goal task among ``pillars``, its ``episodes`` evaluation worlds, their start
+    headings), drawn as ``evaluate`` draws them."""
+    task = tasks.make("goal", num_pillars=pillars)
+    keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
+    worlds, qpos = jax.vmap(task.sample_world)(keys)
+    return task, worlds, 2 * np.arctan2(np.asarray(qpos[:, 6]), np.asarray(qpos[:, 3]))
+
+
 def shortest_walks(pillars: int, episodes: int, clearances) -> np.ndarray:
     """(clearances, episodes) metres from the start to the goal's disc, around the pillars
     with each of ``clearances``; the worlds are drawn and the walk compiled once for all."""
-    task = tasks.make("goal", num_pillars=pillars)
+    task, worlds, _ = evaluation_worlds(pillars, episodes)
     config, half = task.config, task.config.arena / 2
-    keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
-    worlds = jax.vmap(lambda key: task.sample_world(key)[0])(keys)
     start = jnp.zeros((1, 2))  # the robot starts in the arena's middle
 
     def walk(goal, centres, clearance):
@@ -83,10 +90,8 @@ def turning_walk(goal, pillars, yaw, half: float, pillar_half: float, goal_radiu
     over its moves, with cells within ``clearance`` of a pillar's side (or a wall's
     ``map_oracle.WALL_CLEARANCE``) blocked where a move ends (not along it)."""
     cells = int(round(2 * half / LATTICE_CELL))
-    centres = (jnp.arange(cells) + 0.5) * LATTICE_CELL - half
-    grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)
-    near = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1) < pillar_half + clearance
-    blocked = jnp.any(near, -1) | (jnp.max(jnp.abs(grid), -1) > half - map_oracle.WALL_CLEARANCE)
+    blocked, grid = map_oracle.blocked_cells(pillars, half, pillar_half, cells, clearance,
+                                             LATTICE_CELL)
     at_goal = (jnp.linalg.norm(grid - goal, axis=-1) < goal_radius)[None]
     moves = lattice_moves(radius)
     pad = 1 + max(int(np.abs(shift).max()) for _, _, di, dj in moves for shift in (di, dj))
@@ -112,11 +117,8 @@ def turning_walk(goal, pillars, yaw, half: float, pillar_half: float, goal_radiu
 
 def turning_walks(pillars: int, episodes: int, clearance: float, radius: float) -> np.ndarray:
     """(episodes,) ``turning_walk`` on the evaluation worlds, each from its start's heading."""
-    task = tasks.make("goal", num_pillars=pillars)
+    task, worlds, yaws = evaluation_worlds(pillars, episodes)
     config = task.config
-    keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
-    worlds, qpos = jax.vmap(task.sample_world)(keys)
-    yaws = 2 * np.arctan2(np.asarray(qpos[:, 6]), np.asarray(qpos[:, 3]))
     centres = worlds.geom_pos[:, task.pillars, :2]
     walk = jax.jit(lambda goal, p, yaw: turning_walk(
         goal, p, yaw, config.arena / 2, config.pillar_size / 2, config.goal_radius, clearance,

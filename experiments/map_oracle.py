@@ -161,10 +161,10 @@ FAR = 1e3  # m, the geodesic distance of a blocked or unreached cell
 
 
 def blocked_cells(pillars, half: float, pillar_half: float, cells: int,
-                  clearance: float = PILLAR_CLEARANCE):
-    """(cells, cells) bool: cells whose centre is within ``clearance`` of a pillar's square
-    (beyond its side), or WALL_CLEARANCE of a wall."""
-    centres = (jnp.arange(cells) + 0.5) * CELL - half
+                  clearance: float = PILLAR_CLEARANCE, cell: float = CELL):
+    """(cells, cells) bool: cells of side ``cell`` whose centre is within ``clearance`` of a
+    pillar's square (beyond its side), or WALL_CLEARANCE of a wall; and the cells' centres."""
+    centres = (jnp.arange(cells) + 0.5) * cell - half
     grid = jnp.stack(jnp.meshgrid(centres, centres, indexing="ij"), -1)  # (cells, cells, 2)
     chebyshev = jnp.max(jnp.abs(grid[:, :, None] - pillars), -1)  # (cells, cells, pillars)
     near_pillar = jnp.any(chebyshev < pillar_half + clearance, -1)

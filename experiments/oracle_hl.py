@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import json
 import math
 
@@ -77,7 +78,7 @@ GAP_HEADINGS = 73  # candidate headings over the full turn, 5 degrees apart
 def seen_points(image, config: camera.CameraConfig, rows: int, lens_ahead: float):
     """(ahead, left) in m from the trunk's centre of the nearest thing in each column of the
     normalized depth image's upper ``rows`` rows, and whether the column saw anything; the lens
-    sits ``lens_ahead`` m in front of the trunk's centre."""
+    sits ``lens_ahead`` m in front of the trunk's centre and looks level (the maze's camera)."""
     half = math.tan(math.radians(config.fov_deg) / 2)
     cols = image.shape[1]
     lefts = jnp.asarray(-(2 * (np.arange(cols) + 0.5) / cols - 1) * half)
@@ -138,9 +139,9 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     evaluation = Evaluation(args.checkpoint).on(args.task, pillars=args.pillars)
     if args.rule == "gap":
-        rule = hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
-                                 evaluation.normalizer)
-        rule = hl_rule.Rule(rule.straight, rule.left_turn, gain=args.gain)
+        rule = dataclasses.replace(hl_rule.calibrate(evaluation.trainer.hierarchy,
+                                                     evaluation.params, evaluation.normalizer),
+                                   gain=args.gain)
         evaluation = with_gap(evaluation, rule, args.reach, args.width)
         described = {"reach": args.reach, "width": args.width, "straight": rule.straight,
                      "left_turn": rule.left_turn}

@@ -188,6 +188,7 @@ def test_the_gap_rule_keeps_the_bearing_when_free_and_steers_past_a_pillar_ahead
     assert bool(seen[7]) and not bool(seen[0])
     assert float(ahead[7]) == pytest.approx(1.29) and float(left[7]) > 0 > float(left[8])
 
+
 def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one():
     import jax.numpy as jnp
     field = map_oracle.Field(reach=1.5, push=0.6)
@@ -231,6 +232,7 @@ def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_
     fits = goal_paths.summary(np.array([6.0, 8.0]), 10.0, [0.7, 1.0])
     assert fits["fits_at_0.7_m_per_s"] == 0.5 and fits["fits_at_1_m_per_s"] == 1.0
 
+
 def test_a_robot_that_turns_wide_walks_further_to_a_goal_behind_it_and_a_pillar_makes_it_detour():
     import math
     import jax.numpy as jnp
@@ -244,7 +246,6 @@ def test_a_robot_that_turns_wide_walks_further_to_a_goal_behind_it_and_a_pillar_
     behind_tight, behind_wide = walk(math.pi, 0.3), walk(math.pi, 1.0)
     assert ahead < behind_tight < behind_wide < 100
     assert walk(0.0, 0.5, jnp.array([[0.55, 0.0]])) > ahead + 0.2  # round a pillar in the way
-
 
 def test_a_switch_that_goes_where_the_planner_said_has_no_error_and_one_that_drifts_has():
     import numpy as np
