@@ -30,7 +30,6 @@ import json
 import math
 
 import jax.numpy as jnp
-import numpy as np
 
 from pixels2legs.envs import camera, world
 from pixels2legs.learn import hl_rule, policy
@@ -79,9 +78,7 @@ def seen_points(image, config: camera.CameraConfig, rows: int, lens_ahead: float
     """(ahead, left) in m from the trunk's centre of the nearest thing in each column of the
     normalized depth image's upper ``rows`` rows, and whether the column saw anything; the lens
     sits ``lens_ahead`` m in front of the trunk's centre and looks level (the maze's camera)."""
-    half = math.tan(math.radians(config.fov_deg) / 2)
-    cols = image.shape[1]
-    lefts = jnp.asarray(-(2 * (np.arange(cols) + 0.5) / cols - 1) * half)
+    lefts = jnp.asarray(camera.column_tangents(config))
     depth = jnp.min(image[:rows], axis=0) * config.max_range
     return depth + lens_ahead, depth * lefts, depth < config.max_range * (1 - 1e-4)
 

@@ -1,4 +1,5 @@
-"""The head-mounted depth camera: ray directions, one depth image per robot, normalization.
+"""The head-mounted depth camera: column tangents and ray directions, one depth image per robot,
+normalization.
 
 The camera sits at the ``head`` site of the trunk and looks along the trunk's +x axis, tilted
 down by ``pitch_deg``. Pixel (row, col) looks through a pinhole grid spanning ``fov_deg`` both
@@ -46,12 +47,19 @@ class CameraConfig:
             raise ValueError(f"camera max_range {self.max_range} m must be positive")
 
 
-def ray_directions(config: CameraConfig) -> np.ndarray:
-    """Unit ray directions (resolution^2, 3) in the trunk frame, row-major from the top left."""
+def column_tangents(config: CameraConfig) -> np.ndarray:
+    """tan of the angle left of the optical axis at which each column's pixel centres look
+    (resolution,), column 0 first, in the camera's own frame (before the pitch). The rows share
+    them as upward tangents, row 0 first: the image is square, with one field of view."""
     n = config.resolution
     half = math.tan(math.radians(config.fov_deg) / 2.0)
-    centres = (2.0 * (np.arange(n) + 0.5) / n - 1.0) * half
-    up, left = np.meshgrid(-centres, -centres, indexing="ij")
+    return -(2.0 * (np.arange(n) + 0.5) / n - 1.0) * half
+
+
+def ray_directions(config: CameraConfig) -> np.ndarray:
+    """Unit ray directions (resolution^2, 3) in the trunk frame, row-major from the top left."""
+    tangents = column_tangents(config)
+    up, left = np.meshgrid(tangents, tangents, indexing="ij")
     camera = np.stack([np.ones_like(up), left, up], axis=-1).reshape(-1, 3)
     pitch = math.radians(config.pitch_deg)
     tilt = np.array([[math.cos(pitch), 0.0, math.sin(pitch)],
