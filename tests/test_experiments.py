@@ -296,18 +296,22 @@ def test_a_planners_hold_is_the_hl_output_that_the_rollout_holds_that_long():
         assert steps == round(hold / 0.002)
 
 
-def test_the_gaits_speed_is_its_forward_walk_and_its_fall_the_first_low_trunk():
+def test_the_gaits_speed_turn_and_fall_are_its_walk_heading_and_first_low_trunk():
     steps, dt = 1000, 0.002
     position = np.zeros((steps, 3))
     position[:, 0] = np.arange(steps) * dt * 0.8  # 0.8 m/s forward
     position[:, 1] = np.arange(steps) * dt * 0.1  # 0.1 m/s to the left
     position[:, 2] = 0.4
-    upright = tg_speed.summary((2.5, 0.4, -0.1), position, dt)
-    assert upright["frequency"] == 2.5 and upright["fell_s"] == -1
+    yaw = np.angle(np.exp(1j * np.arange(steps) * dt * 4.0))  # 4 rad/s, wrapped to (-pi, pi]
+    upright = tg_speed.summary((2.5, 0.4, -0.1, 0.0), position, yaw, dt)
+    assert upright["frequency"] == 2.5 and upright["turn"] == 0.0 and upright["fell_s"] == -1
     assert upright["speed"] == pytest.approx(0.8, abs=0.002)
     assert upright["drift_late"] == pytest.approx(0.1, abs=0.002)
+    assert upright["yaw_1s"] == pytest.approx(4.0, abs=0.01)  # unwrapped past pi
+    assert upright["yaw_rate"] == pytest.approx(4.0, abs=0.01)
     position[600:, 2] = 0.1
-    assert tg_speed.summary((2.5, 0.4, -0.1), position, dt)["fell_s"] == pytest.approx(1.2)
+    assert tg_speed.summary((2.5, 0.4, -0.1, 0.0), position, yaw, dt)["fell_s"] == (
+        pytest.approx(1.2))
 
 
 def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer_alone():

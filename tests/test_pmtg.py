@@ -56,8 +56,8 @@ def test_stance_feet_move_backwards_and_swing_feet_are_lifted():
 def corners_and_random(count=2000, seed=0):
     rng = np.random.default_rng(seed)
     ranges = np.array([pmtg.RANGES[n] for n in pmtg.PARAM_NAMES])
-    corners = np.array(np.meshgrid(*ranges)).reshape(3, -1).T
-    random = rng.uniform(ranges[:, 0], ranges[:, 1], size=(count, 3))
+    corners = np.array(np.meshgrid(*ranges)).reshape(pmtg.NUM_PARAMS, -1).T
+    random = rng.uniform(ranges[:, 0], ranges[:, 1], size=(count, pmtg.NUM_PARAMS))
     return np.concatenate([corners, random])
 
 
@@ -86,10 +86,11 @@ def test_step_is_jittable_and_vmappable_over_envs():
 
 
 def test_params_from_action_maps_the_unit_box_onto_the_ranges_around_the_trot():
-    low = pmtg.params_from_action(-jnp.ones(3))
-    middle = pmtg.params_from_action(jnp.zeros(3))
-    high = pmtg.params_from_action(jnp.full(3, 5.0))  # clipped to 1
-    half = pmtg.params_from_action(jnp.full(3, 0.5))
+    n = pmtg.NUM_PARAMS
+    low = pmtg.params_from_action(-jnp.ones(n))
+    middle = pmtg.params_from_action(jnp.zeros(n))
+    high = pmtg.params_from_action(jnp.full(n, 5.0))  # clipped to 1
+    half = pmtg.params_from_action(jnp.full(n, 0.5))
     for name in pmtg.PARAM_NAMES:
         (lo, hi), nominal = pmtg.RANGES[name], pmtg.NOMINAL[name]
         assert float(getattr(low, name)) == pytest.approx(lo)
@@ -98,10 +99,31 @@ def test_params_from_action_maps_the_unit_box_onto_the_ranges_around_the_trot():
         assert float(getattr(half, name)) == pytest.approx((nominal + hi) / 2)
 
 
+def test_the_papers_three_outputs_leave_the_turn_at_zero_and_the_feet_straight():
+    paper = pmtg.params_from_action(jnp.array([[0.3, -0.2, 0.5], [-1.0, 1.0, 0.0]]))
+    assert paper.turn.shape == (2,) and not np.any(np.asarray(paper.turn))
+    legs = np.asarray(jax.vmap(pmtg.motor_targets, (None, 0))(pmtg.init(0.7), paper))
+    np.testing.assert_array_equal(legs.reshape(2, 4, 3)[:, :, 0], 0.0)  # abduction: default
+
+
+def test_turn_swings_front_and_rear_feet_sideways_in_opposite_senses():
+    params = pmtg.make_params(frequency=2.0, intensity=0.3, turn=1.0)
+    phase = 0.4
+    legs = np.asarray(pmtg.motor_targets(pmtg.init(phase), params)).reshape(4, 3)
+    cos = np.cos(np.asarray(pmtg.leg_phases(pmtg.init(phase))))
+    expected = pmtg.TURN_AMPLITUDE * np.asarray(pmtg.FRONT) * cos
+    np.testing.assert_allclose(legs[:, 0], expected, atol=1e-6)
+    assert legs[0, 0] * legs[3, 0] < 0  # FR and RL step together, sideways in opposite senses
+    left = pmtg.make_params(frequency=2.0, intensity=0.3, turn=-1.0)
+    mirrored = np.asarray(pmtg.motor_targets(pmtg.init(phase), left)).reshape(4, 3)
+    np.testing.assert_allclose(mirrored[:, 0], -legs[:, 0], atol=1e-6)
+    np.testing.assert_allclose(mirrored[:, 1:], legs[:, 1:], atol=1e-6)
+
+
 @pytest.mark.parametrize("name, value", [("frequency", 4.5), ("intensity", -0.1),
-                                         ("height", 0.9)])
+                                         ("height", 0.9), ("turn", -1.5)])
 def test_parameters_outside_their_range_give_a_one_line_error(name, value):
-    values = {"frequency": 2.0, "intensity": 0.5, "height": 0.0, name: value}
+    values = {"frequency": 2.0, "intensity": 0.5, "height": 0.0, "turn": 0.0, name: value}
     with pytest.raises(ValueError, match=f"PMTG {name} {value} is outside") as info:
         pmtg.make_params(**values)
     assert "\n" not in str(info.value)

@@ -20,7 +20,8 @@ STEP = jax.jit(pmtg.step, static_argnums=2)
 
 
 @EXAMPLES
-@given(hnp.arrays(np.float32, 3, elements=FINITE))
+@given(hnp.arrays(np.float32, st.sampled_from([pmtg.PAPER_PARAMS, pmtg.NUM_PARAMS]),
+                  elements=FINITE))
 def test_any_pmtg_action_maps_into_the_parameter_ranges(action):
     params = PARAMS_FROM_ACTION(jnp.asarray(action))
     for name, (low, high) in pmtg.RANGES.items():
@@ -28,16 +29,18 @@ def test_any_pmtg_action_maps_into_the_parameter_ranges(action):
 
 
 @EXAMPLES
-@given(phase=FINITE, frequency=FINITE, intensity=FINITE, height=FINITE,
+@given(phase=FINITE, frequency=FINITE, intensity=FINITE, height=FINITE, turn=FINITE,
        dt=st.sampled_from([0.002, 0.01]))
-@example(phase=-5.960464477539063e-08, frequency=0.0, intensity=0.0, height=0.0, dt=0.002)
+@example(phase=-5.960464477539063e-08, frequency=0.0, intensity=0.0, height=0.0, turn=0.0,
+         dt=0.002)
 def test_pmtg_targets_stay_finite_and_near_the_default_pose(phase, frequency, intensity,
-                                                            height, dt):
-    params = pmtg.PMTGParams(*(jnp.float32(v) for v in (frequency, intensity, height)))
+                                                            height, turn, dt):
+    params = pmtg.PMTGParams(*(jnp.float32(v) for v in (frequency, intensity, height, turn)))
     targets, state = STEP(pmtg.PMTGState(phase=jnp.float32(phase)), params, dt)
     offset = np.abs(np.asarray(targets) - robot.DEFAULT_POSE).reshape(4, 3)
     swing, extension = pmtg.SWING_AMPLITUDE, 0.5 + pmtg.LIFT  # the largest |height| + lift
-    assert np.all(np.isfinite(offset)) and np.all(offset[:, 0] == 0.0)
+    assert np.all(np.isfinite(offset))
+    assert np.all(offset[:, 0] <= pmtg.TURN_AMPLITUDE + 1e-6)
     assert np.all(offset[:, 1] <= swing + extension / 2 + 1e-5)
     assert np.all(offset[:, 2] <= extension + 1e-5)
     assert 0.0 <= float(state.phase) < 2 * math.pi

@@ -159,6 +159,18 @@ def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):
     assert not np.array_equal(flat(params_of(tuned)["low"]), flat(source["low"]))
 
 
+def test_tg_turn_widens_a_transferred_ll_by_a_zero_turn_column_and_trains_it(runs, tmp_path):
+    source = params_of(runs["cliff"])["low"]["kernel"]
+    turned = train_cli(tmp_path / "turned", "--task", "cliff", "--seed", "5", "--ll-from",
+                       str(runs["cliff"]), "--finetune-ll", "--tg-turn")
+    start = params_of(turned, 0)["low"]["kernel"]
+    assert start.shape == (source.shape[0], source.shape[1] + 1)
+    assert start[:, :-1].tobytes() == source.tobytes() and not np.any(start[:, -1])
+    assert np.any(params_of(turned)["low"]["kernel"][:, -1])  # ARS moves the new column
+    assert "sets the TG's turning swing; add --tg-turn" in error_of(
+        train.main, ["--run-dir", str(tmp_path / "back"), "--ll-from", str(turned)])
+
+
 def error_of(main, argv):
     with pytest.raises(SystemExit) as info:
         main(argv)

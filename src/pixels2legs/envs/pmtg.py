@@ -11,6 +11,10 @@ outside them):
   foot lift (``LIFT`` rad of leg extension at 1).
 - ``height`` in [-0.5, 0.5] rad: leg extension offset; 0 is the default standing pose, positive
   straightens the legs (taller), negative bends them.
+- ``turn`` in [-1, 1]: a sideways swing of the feet, front and rear legs in opposite senses
+  (``TURN_AMPLITUDE`` rad of abduction at 1), which yaws the trunk: positive turns left. Not the
+  paper's: its LL sets the first three (``PAPER_PARAMS``); an LL with a fourth output sets this
+  one too (``PolicyConfig.tg_turn``), otherwise it stays 0.
 
 Per leg k with phase phi_k = phase + 2 pi offset_k, in stance (sin phi_k >= 0) and swing:
 
@@ -18,7 +22,7 @@ Per leg k with phase phi_k = phase + 2 pi offset_k, in stance (sin phi_k >= 0) a
     extension_k = height + intensity * a * sin(phi_k),  a = STANCE_DEPTH or LIFT
     hip_k  = hip_0 - swing_k - extension_k / 2
     knee_k = knee_0 + extension_k
-    abduction_k = abduction_0 (the policy's residuals move it)
+    abduction_k = abduction_0 + turn * TURN_AMPLITUDE * front_k * cos(phi_k),  front_k = +1 or -1
 
 (hip_0, knee_0) is the default pose; the -extension/2 on the hip keeps the foot under the hip.
 In stance the foot moves backwards: that is what drives the robot forward. For every parameter
@@ -35,18 +39,22 @@ from flax import struct
 
 from pixels2legs.envs import robot
 
-RANGES = {"frequency": (0.0, 4.0), "intensity": (0.0, 1.0), "height": (-0.5, 0.5)}
+RANGES = {"frequency": (0.0, 4.0), "intensity": (0.0, 1.0), "height": (-0.5, 0.5),
+          "turn": (-1.0, 1.0)}
 PARAM_NAMES = tuple(RANGES)
 NUM_PARAMS = len(PARAM_NAMES)
+PAPER_PARAMS = 3  # frequency, intensity, height: what the paper's LL sets
 SWING_AMPLITUDE = 0.5
+TURN_AMPLITUDE = 0.1
 LIFT = 0.9
 STANCE_DEPTH = 0.1
 
 # The documented open-loop trot: what a policy output of zero runs (``params_from_action``).
-NOMINAL = {"frequency": 2.5, "intensity": 0.3, "height": -0.1}
+NOMINAL = {"frequency": 2.5, "intensity": 0.3, "height": -0.1, "turn": 0.0}
 
 # Phase offsets in cycles, legs FR, FL, RR, RL: diagonal pairs (FR, RL) and (FL, RR) move together.
 TROT_OFFSETS = (0.5, 0.0, 0.0, 0.5)
+FRONT = (1.0, 1.0, -1.0, -1.0)  # the sense of each leg's turning swing: front +1, rear -1
 
 
 @struct.dataclass
@@ -59,6 +67,7 @@ class PMTGParams:
     frequency: jax.Array
     intensity: jax.Array
     height: jax.Array
+    turn: jax.Array
 
 
 def wrap(angle) -> jax.Array:
@@ -71,9 +80,10 @@ def init(phase: float = 0.0) -> PMTGState:
     return PMTGState(phase=wrap(phase))
 
 
-def make_params(frequency: float, intensity: float, height: float = 0.0) -> PMTGParams:
+def make_params(frequency: float, intensity: float, height: float = 0.0,
+                turn: float = 0.0) -> PMTGParams:
     """Parameters from plain numbers, with a one-line error for a value outside its range."""
-    values = {"frequency": frequency, "intensity": intensity, "height": height}
+    values = {"frequency": frequency, "intensity": intensity, "height": height, "turn": turn}
     for name, value in values.items():
         low, high = RANGES[name]
         if not low <= float(value) <= high:
@@ -82,14 +92,18 @@ def make_params(frequency: float, intensity: float, height: float = 0.0) -> PMTG
 
 
 def params_from_action(action: jax.Array) -> PMTGParams:
-    """Map a policy output in [-1, 1]^3 (frequency, intensity, height) onto the ranges,
-    piecewise linearly: -1 is the low end, 0 the ``NOMINAL`` trot, 1 the high end."""
+    """Map a policy output in [-1, 1]^k onto the first k of ``PARAM_NAMES`` (k is 3, the
+    paper's, or 4), piecewise linearly: -1 is the low end, 0 the ``NOMINAL`` trot, 1 the high
+    end. The parameters the output leaves out keep their nominal values."""
     action = jnp.clip(action, -1.0, 1.0)
-    low = jnp.array([RANGES[n][0] for n in PARAM_NAMES])
-    high = jnp.array([RANGES[n][1] for n in PARAM_NAMES])
-    nominal = jnp.array([NOMINAL[n] for n in PARAM_NAMES])
+    names = PARAM_NAMES[:action.shape[-1]]
+    low = jnp.array([RANGES[n][0] for n in names])
+    high = jnp.array([RANGES[n][1] for n in names])
+    nominal = jnp.array([NOMINAL[n] for n in names])
     values = nominal + action * jnp.where(action >= 0.0, high - nominal, nominal - low)
-    return PMTGParams(*(values[..., i] for i in range(NUM_PARAMS)))
+    given = {n: values[..., i] for i, n in enumerate(names)}
+    return PMTGParams(**{n: given.get(n, jnp.full(action.shape[:-1], NOMINAL[n]))
+                         for n in PARAM_NAMES})
 
 
 def clip_params(params: PMTGParams) -> PMTGParams:
@@ -114,7 +128,7 @@ def motor_targets(state: PMTGState, params: PMTGParams) -> jax.Array:
     depth = jnp.where(jnp.sin(phi) >= 0.0, STANCE_DEPTH, LIFT)
     extension = params.height + params.intensity * depth * jnp.sin(phi)
     default = jnp.asarray(robot.DEFAULT_POSE).reshape(4, 3)
-    abduction = default[:, 0]
+    abduction = default[:, 0] + params.turn * TURN_AMPLITUDE * jnp.asarray(FRONT) * jnp.cos(phi)
     hip = default[:, 1] - swing - 0.5 * extension
     knee = default[:, 2] + extension
     return jnp.stack([abduction, hip, knee], axis=-1).reshape(robot.NUM_MOTORS)

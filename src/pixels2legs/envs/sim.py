@@ -24,6 +24,7 @@ class Trajectory:
 
     trunk_position: jax.Array  # (T, 3) world x, y, z of the trunk
     roll_pitch: jax.Array  # (T, 2) rad
+    yaw: jax.Array  # (T,) rad, heading about world z
     motor_angles: jax.Array  # (T, 12) rad, documented order
 
 
@@ -55,6 +56,7 @@ def record(data: mjx.Data) -> Trajectory:
     return Trajectory(
         trunk_position=robot.trunk_position(data),
         roll_pitch=robot.roll_pitch(data),
+        yaw=robot.trunk_yaw(data),
         motor_angles=robot.motor_angles(data),
     )
 

@@ -53,6 +53,10 @@ def flags() -> list[Flag]:
         F("--ll-command-init", ("policy", "ll_command_init"),
           dict(type=float, metavar="STD", help="start the LL's weights on the command at this "
                                                "std (default 0: zero, as the paper)")),
+        F("--tg-turn", ("policy", "tg_turn"),
+          dict(action="store_true", help="give the LL a 16th output: the TG's turning swing, "
+               "a sideways step of the front and rear feet in opposite senses (not the paper's; "
+               "--ll-from a 15-output LL starts it at zero)")),
         F("--seed", ("seed",), dict(type=int)),
         F("--iterations", ("iterations",),
           dict(type=int, help=f"ARS iterations (default {TrainConfig.iterations})"),

@@ -8,7 +8,8 @@ Three kinds (``PolicyConfig.kind``):
   ``1 + latent_dim`` outputs clipped to [-1, 1]: the first is the duration of the command, the
   rest the latent command. The low level (LL) is one linear layer without bias from [latent,
   roll, pitch, roll rate, pitch rate, 12 motor angles, cos and sin of the TG phase] to
-  ``LL_OUTPUTS``: 12 motor residuals and the 3 PMTG parameters.
+  ``LL_OUTPUTS``: 12 motor residuals and the 3 PMTG parameters. With ``tg_turn`` (an option,
+  not the paper's) it has a 16th output, the TG's turning swing (``pmtg``): 320 weights, not 300.
 - ``cnn``: the flat baseline, evaluated every step. The same convolutions, pool and 10-D tanh
   feature; the feature, the task input and the LL's observation go through two dense layers of
   10 (tanh) to the same 15 outputs.
@@ -41,7 +42,7 @@ LATENT_DIMS = (1, 2, 4, 8)
 CONV_CHANNELS = (4, 8, 8)
 LL_ROBOT_INPUTS = 16  # roll, pitch, their rates, 12 motor angles (robot.ll_observation)
 TG_INPUTS = 2  # cos, sin of the TG phase (pmtg.observation)
-LL_OUTPUTS = robot.NUM_MOTORS + pmtg.NUM_PARAMS
+LL_OUTPUTS = robot.NUM_MOTORS + pmtg.PAPER_PARAMS  # the paper's LL (and the flat CNN)
 RESIDUAL_SCALE = 0.25  # rad of motor residual at an LL output of 1
 
 
@@ -50,6 +51,7 @@ class PolicyConfig:
     kind: str = "hrl"
     latent_dim: int = 2
     ll_command_init: float = 0.0  # std of the LL's first weights on the command (0: all zero)
+    tg_turn: bool = False  # an LL output for the TG's turning swing (not the paper's)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -63,6 +65,11 @@ class PolicyConfig:
         if self.ll_command_init and not self.hierarchical:
             raise ValueError("--ll-command-init sets a hierarchical LL's weights; the cnn "
                              "policy has no command pathway")
+
+    @property
+    def ll_outputs(self) -> int:
+        """Residuals and TG parameters the LL (or the flat CNN) outputs."""
+        return LL_OUTPUTS + int(self.tg_turn)
 
     @property
     def resolution(self) -> int:
@@ -110,11 +117,13 @@ class HighLevel(nn.Module):
 class FlatHead(nn.Module):
     """The flat CNN's layers after the feature: two dense tanh layers of 10, then the actions."""
 
+    outputs: int = LL_OUTPUTS
+
     @nn.compact
     def __call__(self, x):
         for _ in range(2):
             x = nn.tanh(nn.Dense(10)(x))
-        return nn.Dense(LL_OUTPUTS)(x)
+        return nn.Dense(self.outputs)(x)
 
 
 @struct.dataclass
@@ -132,14 +141,15 @@ class Policy:
         if config.kind == "cnn":
             self.high_net = ConvFeatures()
             self.command_dim = 10 + task_obs_dim
-            self.low_net = FlatHead()
+            self.low_net = FlatHead(config.ll_outputs)
         else:
             big = config.kind == "hrl-big"
             self.high_net = HighLevel(1 + config.latent_dim, padding="SAME" if big else "VALID",
                                       feature_dim=64 if big else 10,
                                       hidden=(32, 32) if big else ())
             self.command_dim = config.latent_dim
-            self.low_net = nn.Dense(LL_OUTPUTS, use_bias=False, kernel_init=nn.initializers.zeros)
+            self.low_net = nn.Dense(config.ll_outputs, use_bias=False,
+                                    kernel_init=nn.initializers.zeros)
 
     @property
     def ll_input_dim(self) -> int:
@@ -171,7 +181,8 @@ class Policy:
         return HighOutput(out[1:], out[0])
 
     def low(self, params, command, ll_obs) -> jax.Array:
-        """LL outputs in [-1, 1]: 12 residuals (x RESIDUAL_SCALE rad), then PMTG's 3 params."""
+        """LL outputs in [-1, 1]: 12 residuals (x RESIDUAL_SCALE rad), then PMTG's 3 params
+        (4 with ``tg_turn``)."""
         x = jnp.concatenate([command, ll_obs])
         return jnp.clip(self.low_net.apply({"params": params["low"]}, x), -1.0, 1.0)
 

@@ -13,7 +13,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from pixels2legs.learn import ars, checkpoints, hl_rule, hosts, pretrained, progress
+from pixels2legs.learn import ars, checkpoints, hl_rule, hosts, policy, pretrained, progress
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 
@@ -140,10 +140,24 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
         raise checkpoints.CheckpointError(
             f"--ll-from {config.ll_from} has latent dimension {source.policy.latent_dim}; "
             f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
+    low = with_turn_output(low, source.policy, config.policy, config.ll_from)
     checkpoints.check_params(low, trainer.template["low"], f"--ll-from {config.ll_from}")
     return trainer.initial_state(config.seed, ll_params=low,
                                  freeze_ll=not config.finetune_ll, ll_stats=stats,
                                  ll_noise_scale=config.ll_noise_scale)
+
+
+def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.PolicyConfig,
+                     ll_from: str) -> dict:
+    """The loaded LL's parameters, with a zero column for the TG's turning swing where this run
+    has that output (``--tg-turn``) and the loaded LL has not: it starts as the paper's LL."""
+    if source.tg_turn == target.tg_turn:
+        return low
+    if source.tg_turn:
+        raise checkpoints.CheckpointError(f"--ll-from {ll_from} sets the TG's turning swing; "
+                                          "add --tg-turn to load it")
+    kernel = jnp.asarray(low["kernel"])
+    return {**low, "kernel": jnp.pad(kernel, ((0, 0), (0, target.ll_outputs - kernel.shape[1])))}
 
 
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
