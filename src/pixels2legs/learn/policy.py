@@ -12,7 +12,7 @@ Three kinds (``PolicyConfig.kind``):
   not the paper's) it has a 16th output, the TG's turning swing (``pmtg``): 320 weights, not 300.
 - ``cnn``: the flat baseline, evaluated every step. The same convolutions, pool and 10-D tanh
   feature; the feature, the task input and the LL's observation go through two dense layers of
-  10 (tanh) to the same 15 outputs.
+  10 (tanh) to the LL's outputs.
 - ``hrl-big``: the HL on a 32x32 image with SAME convolutions (the image keeps its size up to
   the pool), a 64-D feature and two extra dense layers of 32 before the task input: about 135 k
   parameters. The paper gives the image size, the two layers of 32 and a total of about 130 k;
