@@ -23,13 +23,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import types
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import map_oracle
-from pixels2legs.envs import tasks
+from pixels2legs.envs import robot, tasks
 from pixels2legs.learn.evaluation import EVALUATION_SEED
 
 
@@ -39,7 +40,7 @@ def evaluation_worlds(pillars: int, episodes: int):
     task = tasks.make("goal", num_pillars=pillars)
     keys = jax.random.split(jax.random.key(EVALUATION_SEED), episodes)
     worlds, qpos = jax.vmap(task.sample_world)(keys)
-    return task, worlds, 2 * np.arctan2(np.asarray(qpos[:, 6]), np.asarray(qpos[:, 3]))
+    return task, worlds, np.asarray(robot.trunk_yaw(types.SimpleNamespace(qpos=qpos)))
 
 
 def shortest_walks(pillars: int, episodes: int, clearances) -> np.ndarray:

@@ -60,7 +60,8 @@ def mx(model):
     return mjx.put_model(model)
 
 
-def _rollout(model, mx, params):
+def open_loop_rollout(model, mx, params):
+    """(targets, trajectory) on the host of ``ROLLOUT_STEPS`` steps of the TG at ``params``."""
     targets = sim.pmtg_targets(params, ROLLOUT_STEPS, float(model.opt.timestep))
     _, trajectory = sim.rollout_jit(mx, sim.standing_data(model, mx), targets)
     return np.asarray(targets), jax.tree.map(np.asarray, trajectory)
@@ -69,13 +70,13 @@ def _rollout(model, mx, params):
 @pytest.fixture(scope="session")
 def stand_rollout(model, mx):
     """(targets, trajectory) of 1500 steps at the default pose."""
-    return _rollout(model, mx, STAND)
+    return open_loop_rollout(model, mx, STAND)
 
 
 @pytest.fixture(scope="session")
 def trot_rollout(model, mx):
     """(targets, trajectory) of 1500 steps of the documented open-loop trot."""
-    return _rollout(model, mx, TROT)
+    return open_loop_rollout(model, mx, TROT)
 
 
 # Tiny training runs, one per task, shared by the training, probe and render tests.

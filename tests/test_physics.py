@@ -3,8 +3,9 @@
 import mujoco
 import numpy as np
 
-from pixels2legs.envs import pmtg, robot, sim
-from conftest import ROLLOUT_STEPS
+from conftest import open_loop_rollout
+
+from pixels2legs.envs import pmtg, robot
 
 TROT_MIN_FORWARD_M = 0.8  # in 1500 steps (3 s); MJX on a CPU gives about 1.2 m
 
@@ -44,10 +45,9 @@ def test_mjx_and_mujoco_c_agree_on_a_200_step_trot(model, trot_rollout):
 def test_the_tgs_turning_swing_turns_the_trunk_nearly_in_place_both_ways(model, mx):
     for turn in (1.0, -1.0):  # not the paper's TG parameter: pmtg's turn
         params = pmtg.make_params(frequency=2.5, intensity=0.2, height=-0.1, turn=turn)
-        targets = sim.pmtg_targets(params, ROLLOUT_STEPS, float(model.opt.timestep))
-        _, trajectory = sim.rollout_jit(mx, sim.standing_data(model, mx), targets)
-        yaw = np.unwrap(np.asarray(trajectory.yaw))
-        position = np.asarray(trajectory.trunk_position)
+        _, trajectory = open_loop_rollout(model, mx, params)
+        yaw = np.unwrap(trajectory.yaw)
+        position = trajectory.trunk_position
         assert turn * (yaw[-1] - yaw[0]) > 1.5  # about 3 rad in 3 s; plain trot: about 0
         assert np.linalg.norm(position[-1, :2] - position[0, :2]) < 1.0
         assert np.min(position[:, 2]) > 0.3
