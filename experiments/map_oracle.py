@@ -12,7 +12,9 @@ potential, facing the goal (``lookahead``), or the shortest distance to the goal
 pillars on a 0.2 m grid, also read 0.5 m further along the heading (``geodesic``: no dead
 ends). No camera, no learning: where this HL fails, an HL that reads the depth image will
 hardly succeed, and the limit is the LL's turning against the pillars' density, not avoidance
-from pixels. Prints one JSON line per pillar count (``pixels2legs.learn.evaluation.summarize``).
+from pixels. ``--rate R`` moves a planner's command at most R per decision towards the chosen
+move's, instead of jumping to it. Prints one JSON line per pillar count
+(``pixels2legs.learn.evaluation.summarize``).
 """
 
 from __future__ import annotations
@@ -120,7 +122,7 @@ def move_ends(xy, yaw, moves: Moves, horizon: float):
 
 
 def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: float = 0.6,
-                 duration: float = -1.0):
+                 duration: float = -1.0, rate: float | None = None):
     """``evaluation`` whose HL tries every move for ``horizon`` s ahead and takes the one that
     ends lowest in the potential, heading towards the goal, out of the pillars' reach."""
     task = evaluation.trainer.hierarchy.task
@@ -135,14 +137,15 @@ def with_planner(evaluation: Evaluation, moves: Moves, field: Field, horizon: fl
                                                                  field)
                 - field.gain * horizon * facing)
 
-    return with_move_choice(evaluation, moves, cost_of, horizon, duration)
+    return with_move_choice(evaluation, moves, cost_of, horizon, duration, rate)
 
 
 def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: float,
-                     duration: float = -1.0):
+                     duration: float = -1.0, rate: float | None = None):
     """``evaluation`` whose HL takes the move whose end ``cost_of(end, end_yaw, world)`` rates
     lowest among those whose end is clear of the footprint check, and holds it for
-    ``duration`` (the HL's output in [-1, 1]; the shortest, 0.1 s, by default)."""
+    ``duration`` (the HL's output in [-1, 1]; the shortest, 0.1 s, by default); with ``rate``,
+    the command moves towards that move's at most ``rate`` a decision (``oracle_hl.with_hl``)."""
     task = evaluation.trainer.hierarchy.task
     commands = jnp.asarray(moves.commands)
 
@@ -152,7 +155,7 @@ def with_move_choice(evaluation: Evaluation, moves: Moves, cost_of, horizon: flo
         hit = jax.vmap(task.touches, (0, 0, None))(end, end_yaw, w)
         return commands[jnp.argmin(cost_of(end, end_yaw, w) + 100.0 * hit)]
 
-    return oracle_hl.with_hl(evaluation, command_of, duration)
+    return oracle_hl.with_hl(evaluation, command_of, duration, rate)
 
 
 PLANS = ("lookahead", "geodesic")
@@ -206,7 +209,7 @@ def distance_at(distance, xy, half: float):
 
 
 def with_geodesic(evaluation: Evaluation, moves: Moves, horizon: float = 0.6,
-                  probe: float = 0.5, duration: float = -1.0):
+                  probe: float = 0.5, duration: float = -1.0, rate: float | None = None):
     """``evaluation`` whose HL takes the move ending lowest on the geodesic map to the goal,
     weighing in the map a ``probe`` m further along the heading (to face down the path)."""
     task = evaluation.trainer.hierarchy.task
@@ -219,7 +222,7 @@ def with_geodesic(evaluation: Evaluation, moves: Moves, horizon: float = 0.6,
         ahead = end + probe * jnp.stack([jnp.cos(end_yaw), jnp.sin(end_yaw)], 1)
         return distance_at(distance, end, half) + 0.5 * distance_at(distance, ahead, half)
 
-    return with_move_choice(evaluation, moves, cost_of, horizon, duration=duration)
+    return with_move_choice(evaluation, moves, cost_of, horizon, duration, rate)
 
 
 def hl_output(hold: float, dt: float) -> float:
@@ -233,9 +236,11 @@ def hl_output(hold: float, dt: float) -> float:
 SHORTEST_HOLD = 0.1  # s: the HL's shortest duration, what a planner holds unless told
 
 
-def steering(base: Evaluation, field: Field, plan: str | None, hold: float = SHORTEST_HOLD):
+def steering(base: Evaluation, field: Field, plan: str | None, hold: float = SHORTEST_HOLD,
+             rate: float | None = None):
     """(the function that gives an evaluation its map-aware HL, what it was calibrated to);
-    a planner holds each chosen move ``hold`` s."""
+    a planner holds each chosen move ``hold`` s and, with ``rate``, moves its command at most
+    that much a decision."""
     if plan:
         if hold != SHORTEST_HOLD and not base.trainer.hierarchy.schedule.variable:
             raise SystemExit(f"--hold {hold}: {base.run_dir} has a fixed HL period, which "
@@ -244,10 +249,10 @@ def steering(base: Evaluation, field: Field, plan: str | None, hold: float = SHO
 
         def drive(e):
             if plan == "geodesic":
-                return with_geodesic(e, moves, duration=duration)
-            return with_planner(e, moves, field, duration=duration)
+                return with_geodesic(e, moves, duration=duration, rate=rate)
+            return with_planner(e, moves, field, duration=duration, rate=rate)
 
-        return drive, {"moves": int(len(moves.commands)), "hold": hold}
+        return drive, {"moves": int(len(moves.commands)), "hold": hold, "rate": rate}
     rule = hl_rule.calibrate(base.trainer.hierarchy, base.params, base.normalizer)
     return (lambda e: with_map(e, rule, field)), {"straight": rule.straight,
                                                    "left_turn": rule.left_turn}
@@ -268,10 +273,15 @@ def main(argv=None) -> None:
                              "potential (lookahead, the default) or the geodesic map")
     parser.add_argument("--hold", type=float, default=SHORTEST_HOLD,
                         help="seconds a planner holds each move (0.1 to 0.6; default 0.1)")
+    parser.add_argument("--rate", type=float, default=None,
+                        help="a planner's command moves at most this much per decision "
+                             "(default: jumps to the chosen move)")
     args = parser.parse_args(argv)
+    if args.rate is not None and (args.rate <= 0 or not args.plan):
+        raise SystemExit(f"--rate {args.rate}: give a positive rate, with --plan")
     field = Field(reach=args.reach, push=args.push, gain=args.gain)
     base = Evaluation(args.checkpoint).on("goal")
-    steer, described = steering(base, field, args.plan, args.hold)
+    steer, described = steering(base, field, args.plan, args.hold, args.rate)
     for pillars in args.pillars:
         driven = steer(base.on("goal", pillars=pillars))
         print(json.dumps({"checkpoint": args.checkpoint, "pillars": pillars, "plan": args.plan,

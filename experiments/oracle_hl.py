@@ -19,6 +19,9 @@ which nothing seen lies within ``--reach`` m ahead and ``--width`` m aside of th
 calibrated on the checkpoint's LL (``hl_rule.calibrate``):
 
     python experiments/oracle_hl.py RUN/checkpoints/N --task goal --rule gap --gain 2
+
+With ``--view map`` the gap rule sees every pillar and wall all around instead of the image
+(``map_points``): a bound on what memory or a wider view could give the same rule.
 """
 
 from __future__ import annotations
@@ -29,9 +32,10 @@ import dataclasses
 import json
 import math
 
+import jax
 import jax.numpy as jnp
 
-from pixels2legs.envs import camera, world
+from pixels2legs.envs import camera, robot, world
 from pixels2legs.learn import hl_rule, policy
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
@@ -46,13 +50,18 @@ def bearing_sin(task_obs, frame: str = "world"):
         jnp.linalg.norm(offset) + 1e-6)
 
 
-def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0) -> Evaluation:
+def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
+            rate: float | None = None) -> Evaluation:
     """A copy of ``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's
-    output in [-1, 1]; -1, the default, the shortest). Its trainer and hierarchy are copies with
-    their own compiled episodes: trainers are shared by shape within a process, and a compiled
-    program would keep the HL it was traced with."""
+    output in [-1, 1]; -1, the default, the shortest); with ``rate``, each decision moves each
+    of the command's entries at most ``rate`` from the last command. Its trainer and hierarchy
+    are copies with their own compiled episodes: trainers are shared by shape within a process,
+    and a compiled program would keep the HL it was traced with."""
     def think(params, norm, walker):
-        return policy.HighOutput(command_of(walker), jnp.float32(duration))
+        command = command_of(walker)
+        if rate is not None:
+            command = walker.command + jnp.clip(command - walker.command, -rate, rate)
+        return policy.HighOutput(command, jnp.float32(duration))
 
     hierarchy = copy.copy(evaluation.trainer.hierarchy)
     hierarchy.think = think
@@ -71,6 +80,7 @@ def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
         task.depth(walker.env), bearing_sin(walker.env.task_obs, frame)))
 
 
+VIEWS = ("camera", "map")
 GAP_HEADINGS = 73  # candidate headings over the full turn, 5 degrees apart
 
 
@@ -87,7 +97,12 @@ def gap_heading(image, bearing, config: camera.CameraConfig, reach: float, width
                 rows: int, lens_ahead: float):
     """The heading (rad, + left of the trunk's) nearest ``bearing`` along which nothing seen lies
     within ``reach`` m ahead and ``width`` m aside; unseen directions count as free."""
-    ahead, left, seen = seen_points(image, config, rows, lens_ahead)
+    return free_heading(*seen_points(image, config, rows, lens_ahead), bearing, reach, width)
+
+
+def free_heading(ahead, left, seen, bearing, reach: float, width: float):
+    """The heading nearest ``bearing`` along which none of the ``seen`` points (``ahead``,
+    ``left`` of the trunk's centre, m) lies within ``reach`` m ahead and ``width`` m aside."""
     headings = jnp.linspace(-math.pi, math.pi, GAP_HEADINGS)
     ux, uy = jnp.cos(headings)[:, None], jnp.sin(headings)[:, None]
     along, aside = ahead * ux + left * uy, jnp.abs(ahead * uy - left * ux)
@@ -96,10 +111,35 @@ def gap_heading(image, bearing, config: camera.CameraConfig, reach: float, width
     return headings[jnp.argmin(off + 2 * math.pi * blocked)]
 
 
+MAP_SPACING = 0.1  # m between the outline points of a pillar or wall that ``map_points`` gives
+
+
+def outline(centre, half_x: float, half_y: float):
+    """Points MAP_SPACING apart (at most) along a box's outline, (K, 2)."""
+    nx, ny = (max(2, math.ceil(2 * h / MAP_SPACING) + 1) for h in (half_x, half_y))
+    xs, ys = jnp.linspace(-half_x, half_x, nx), jnp.linspace(-half_y, half_y, ny)
+    sides = [jnp.stack([xs, jnp.full(nx, y)], 1) for y in (-half_y, half_y)]
+    sides += [jnp.stack([jnp.full(ny, x), ys], 1) for x in (-half_x, half_x)]
+    return jnp.concatenate(sides) + centre
+
+
+def map_points(xy, yaw, pillars, pillar_half: float, arena_half: float):
+    """(ahead, left, seen) of every pillar's and wall's outline from a trunk at ``xy`` facing
+    ``yaw``: what ``free_heading`` reads when the HL knows the whole map, all around."""
+    boxes = jnp.concatenate([jax.vmap(outline, (0, None, None))(pillars, pillar_half,
+                                                                   pillar_half).reshape(-1, 2),
+                             outline(jnp.zeros(2), arena_half, arena_half)])
+    offset = boxes - xy
+    c, s = jnp.cos(yaw), jnp.sin(yaw)
+    return (offset[:, 0] * c + offset[:, 1] * s, offset[:, 1] * c - offset[:, 0] * s,
+            jnp.ones(len(boxes), bool))
+
+
 def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: float,
-             rows: int | None = None):
-    """``evaluation`` whose HL turns towards ``gap_heading`` (goal finding, robot frame), by
-    ``rule.gain`` per radian."""
+             rows: int | None = None, view: str = "camera"):
+    """``evaluation`` whose HL turns towards the free heading (goal finding, robot frame), by
+    ``rule.gain`` per radian: free in the depth image (``view`` "camera") or on the whole map,
+    every pillar and wall all around ("map")."""
     if evaluation.config.task_frame != "robot":
         raise SystemExit("--rule gap reads the goal's bearing in the robot frame; give a "
                          "checkpoint trained with --task-frame robot")
@@ -108,11 +148,18 @@ def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: fl
     rows = rows or config.resolution // 2
     lens_ahead = float(task.model.site_pos[world.head_site(task.model)][0])
 
+    def points(walker):
+        if view == "map":
+            data = walker.env.data
+            return map_points(robot.trunk_xy(data), robot.trunk_yaw(data),
+                              walker.env.world.geom_pos[task.pillars, :2],
+                              task.config.pillar_size / 2, task.config.arena / 2)
+        return seen_points(task.depth(walker.env), config, rows, lens_ahead)
+
     def command_of(walker):
         obs = walker.env.task_obs
-        heading = gap_heading(task.depth(walker.env), jnp.arctan2(obs[3], obs[2]), config,
-                              reach, width, rows, lens_ahead)
-        return rule.steer(rule.gain * heading)
+        bearing = jnp.arctan2(obs[3], obs[2])
+        return rule.steer(rule.gain * free_heading(*points(walker), bearing, reach, width))
 
     return with_hl(evaluation, command_of)
 
@@ -133,14 +180,18 @@ def main(argv=None) -> None:
     parser.add_argument("--width", type=float, default=0.4,
                         help="--rule gap: m kept free each side of the path")
     parser.add_argument("--pillars", type=int, default=None, help="among N pillars")
+    parser.add_argument("--view", choices=VIEWS, default="camera",
+                        help="--rule gap: what counts as seen: the depth image (the default) or "
+                             "every pillar and wall all around (map)")
     args = parser.parse_args(argv)
     evaluation = Evaluation(args.checkpoint).on(args.task, pillars=args.pillars)
     if args.rule == "gap":
         rule = dataclasses.replace(hl_rule.calibrate(evaluation.trainer.hierarchy,
                                                      evaluation.params, evaluation.normalizer),
                                    gain=args.gain)
-        evaluation = with_gap(evaluation, rule, args.reach, args.width)
-        described = {"reach": args.reach, "width": args.width, "straight": rule.straight,
+        evaluation = with_gap(evaluation, rule, args.reach, args.width, view=args.view)
+        described = {"reach": args.reach, "width": args.width, "view": args.view,
+                     "straight": rule.straight,
                      "left_turn": rule.left_turn}
     else:
         rule = hl_rule.Rule(straight=(args.forward, args.straight), left_turn=(0.0, 1.0),

@@ -189,6 +189,34 @@ def test_the_gap_rule_keeps_the_bearing_when_free_and_steers_past_a_pillar_ahead
     assert float(ahead[7]) == pytest.approx(1.29) and float(left[7]) > 0 > float(left[8])
 
 
+def test_the_gap_rule_on_the_map_sees_a_pillar_behind_the_camera_and_the_walls():
+    import math
+    import jax.numpy as jnp
+    pillar_behind = jnp.array([[-1.0, 0.0]])  # the trunk at the origin faces +x
+    ahead, left, seen = oracle_hl.map_points(jnp.zeros(2), 0.0, pillar_behind, 0.2, 6.5)
+    assert bool(jnp.all(seen))
+    assert float(jnp.min(jnp.hypot(ahead + 1.0, left))) == pytest.approx(0.2)  # its near side
+    assert float(jnp.max(ahead)) == pytest.approx(6.5)  # the wall ahead
+    back = oracle_hl.free_heading(ahead, left, seen, math.pi, 1.5, 0.4)
+    assert 0.3 < abs(float(back)) < math.pi - 0.3  # not through the pillar behind
+    turned = oracle_hl.map_points(jnp.array([0.0, 1.0]), math.pi / 2, pillar_behind, 0.2, 6.5)
+    assert float(jnp.min(jnp.abs(turned[0] - 5.5))) < 1e-6  # facing +y, the wall 5.5 m ahead
+
+
+def test_a_rate_limited_oracle_moves_its_command_towards_the_target_a_step_at_a_time():
+    import types
+    import jax.numpy as jnp
+    hierarchy, trainer = types.SimpleNamespace(), types.SimpleNamespace(jit=lambda f, **_: f)
+    trainer.hierarchy, hierarchy.run = hierarchy, None
+    evaluation = types.SimpleNamespace(trainer=trainer)
+    driven = oracle_hl.with_hl(evaluation, lambda walker: jnp.array([1.0, -1.0]), rate=0.25)
+    walker = types.SimpleNamespace(command=jnp.array([0.0, -0.9]))
+    out = driven.trainer.hierarchy.think(None, None, walker)
+    assert out.command.tolist() == pytest.approx([0.25, -1.0])
+    free = oracle_hl.with_hl(evaluation, lambda walker: jnp.array([1.0, -1.0]))
+    assert free.trainer.hierarchy.think(None, None, walker).command.tolist() == [1.0, -1.0]
+
+
 def test_the_map_oracle_steers_round_a_pillar_and_its_potential_rises_near_one():
     import jax.numpy as jnp
     field = map_oracle.Field(reach=1.5, push=0.6)
