@@ -16,6 +16,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import best_member  # noqa: E402
 import common  # noqa: E402
+import goal_bearing  # noqa: E402
 import goal_bound  # noqa: E402
 import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
@@ -248,6 +249,28 @@ def test_the_geodesic_map_goes_round_a_wall_of_pillars_and_is_straight_in_the_op
     nearer, farther = map_oracle.distance_at(open_map, jnp.array([[-1.95, 0.05], [-2.0, 0.05]]),
                                              4.0)
     assert nearer < farther  # one cell, two values: moves that end in it do not tie
+
+
+def test_the_goal_breakdown_bins_start_bearings_and_finds_blocked_lines():
+    import math
+    from pixels2legs.envs.world import Reason
+    goals = np.array([[5.5, 5.5], [5.5, 5.5], [-5.5, 5.5]])
+    bearings = goal_bearing.start_bearings(goals, np.array([math.pi / 4, -3 * math.pi / 4, 0.0]))
+    np.testing.assert_allclose(np.abs(bearings[:2]), [0.0, math.pi], atol=1e-6)
+    assert bearings[2] == pytest.approx(3 * math.pi / 4)  # behind, to the left
+    on_line, off_line, on_third = np.array([[2.0, 2.0]]), np.array([[2.0, -2.0]]), np.array(
+        [[-2.0, 2.1]])
+    pillars = np.stack([on_line, off_line, on_third])
+    clear = goal_bearing.line_clear(goals, pillars, 0.2, 0.5, 0.4)
+    assert clear.tolist() == [False, True, False]
+    reasons = np.array([Reason.GOAL, Reason.COLLISION, Reason.GOAL])
+    out = goal_bearing.breakdown(reasons, bearings, clear)
+    assert out["ahead"] == {"episodes": 1, "success": 1, "collisions": 0}
+    behind = out["left behind"]["episodes"] + out["right behind"]["episodes"]
+    assert behind == 2 and out["left behind"]["success"] == 1  # 3 pi / 4 is behind, to the left
+    assert out["line clear"] == {"episodes": 1, "success": 0}
+    assert out["line blocked"] == {"episodes": 2, "success": 2}
+    assert sum(out[name]["episodes"] for name, _, _ in goal_bearing.BINS) == 3
 
 
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():

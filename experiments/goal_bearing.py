@@ -1,0 +1,77 @@
+"""Where does a goal policy fail: by the goal's bearing at the start, and by whether the straight
+line to the goal is clear?
+
+    python experiments/goal_bearing.py CHECKPOINT [--episodes 64] [--pillars 40]
+
+Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
+JSON line: success and collisions in five bins of the goal's bearing from the start heading
+(behind to the right, right, ahead, left, behind to the left), and success where the straight
+line from the start to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+
+import goal_paths
+from pixels2legs.envs.world import Reason
+from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
+
+BINS = (("right behind", -math.pi, -2.0), ("right", -2.0, -0.6), ("ahead", -0.6, 0.6),
+        ("left", 0.6, 2.0), ("left behind", 2.0, math.pi))
+
+
+def start_bearings(goals, yaws) -> np.ndarray:
+    """The goal's bearing (rad, + left) from each start heading; the robot starts at the origin."""
+    return np.angle(np.exp(1j * (np.arctan2(goals[:, 1], goals[:, 0]) - yaws)))
+
+
+def line_clear(goals, pillars, pillar_half: float, goal_radius: float, strip: float):
+    """Whether a strip ``strip`` m wide from the origin to each goal's disc misses every pillar
+    (a pillar counts as a disc of radius ``pillar_half``)."""
+    distance = np.linalg.norm(goals, axis=1)
+    unit = goals / distance[:, None]
+    along = np.einsum("ekd,ed->ek", pillars, unit)
+    aside = np.abs(pillars[..., 0] * unit[:, None, 1] - pillars[..., 1] * unit[:, None, 0])
+    reach = (along > -pillar_half) & (along < (distance - goal_radius)[:, None] + pillar_half)
+    return ~np.any(reach & (aside < strip / 2 + pillar_half), axis=1)
+
+
+def breakdown(reasons, bearings, clear) -> dict:
+    """Episodes, success and collisions per bearing bin, and success by the line's clearance."""
+    goal, hit = reasons == Reason.GOAL, reasons == Reason.COLLISION
+    out = {}
+    for name, low, high in BINS:
+        inside = (bearings >= low) & ((bearings < high) | (high == math.pi))
+        out[name] = {"episodes": int(inside.sum()), "success": int((goal & inside).sum()),
+                     "collisions": int((hit & inside).sum())}
+    for name, mask in (("line clear", clear), ("line blocked", ~clear)):
+        out[name] = {"episodes": int(mask.sum()), "success": int((goal & mask).sum())}
+    return out
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint", help="a goal-finding checkpoint or shipped policy")
+    parser.add_argument("--episodes", type=int, default=64)
+    parser.add_argument("--pillars", type=int, default=40)
+    parser.add_argument("--strip", type=float, default=0.4, help="m, the robot's width")
+    args = parser.parse_args(argv)
+    task, worlds, yaws = goal_paths.evaluation_worlds(args.pillars, args.episodes)
+    goals = np.asarray(worlds.goal)[:, :2]
+    clear = line_clear(goals, np.asarray(worlds.geom_pos[:, task.pillars, :2]),
+                       task.config.pillar_size / 2, task.config.goal_radius, args.strip)
+    episodes = Evaluation(args.checkpoint).on("goal", pillars=args.pillars).run(
+        args.episodes, EVALUATION_SEED)
+    reasons = np.asarray(episodes.reason).reshape(-1)
+    print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
+                      "episodes": args.episodes,
+                      **breakdown(reasons, start_bearings(goals, yaws), clear)}))
+
+
+if __name__ == "__main__":
+    main()
