@@ -184,6 +184,8 @@ def main(argv=None) -> None:
                         help="--rule gap: what counts as seen: the depth image (the default) or "
                              "every pillar and wall all around (map)")
     args = parser.parse_args(argv)
+    if args.view != "camera" and args.rule != "gap":
+        raise SystemExit(f"--view {args.view}: only the gap rule reads the map; add --rule gap")
     evaluation = Evaluation(args.checkpoint).on(args.task, pillars=args.pillars)
     if args.rule == "gap":
         rule = dataclasses.replace(hl_rule.calibrate(evaluation.trainer.hierarchy,

@@ -204,6 +204,13 @@ def test_the_gap_rule_on_the_map_sees_a_pillar_behind_the_camera_and_the_walls()
     assert float(jnp.min(jnp.abs(turned[0] - 5.5))) < 1e-6  # facing +y, the wall 5.5 m ahead
 
 
+def test_the_oracles_refuse_a_map_view_or_a_rate_they_would_ignore():
+    with pytest.raises(SystemExit, match="--rule gap"):
+        oracle_hl.main(["maze", "--view", "map"])
+    with pytest.raises(SystemExit, match="with --plan"):
+        map_oracle.main(["maze", "--rate", "0.2"])
+
+
 def test_a_rate_limited_oracle_moves_its_command_towards_the_target_a_step_at_a_time():
     import types
     import jax.numpy as jnp
