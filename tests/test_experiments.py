@@ -20,6 +20,7 @@ import goal_bearing  # noqa: E402
 import goal_bound  # noqa: E402
 import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
+import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
@@ -386,3 +387,18 @@ def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer
     # these command_of ignore the walker, so think runs without one
     assert second.trainer.hierarchy.think(None, None, None).command.tolist() == [1.0, 1.0]
     assert float(first.trainer.hierarchy.think(None, None, None).duration) == -1.0
+
+
+def test_training_the_ll_under_a_rule_starts_from_the_checkpoint_with_only_the_ll_trainable(runs):
+    from pixels2legs.learn import checkpoints
+    from pixels2legs.learn.evaluation import Evaluation
+    trainer = Evaluation(str(runs["maze"])).trainer
+    saved = checkpoints.restore(runs["maze"])
+    state = ll_under_rule.first_state(trainer, str(runs["maze"]))
+    assert int(state.iteration) == 0 and int(saved["iteration"]) == 2
+    np.testing.assert_array_equal(state.theta, trainer.ravel(saved["params"]))
+    only_ll = np.asarray(trainer.per_level(saved["params"], 0.0, 1.0)) > 0
+    np.testing.assert_array_equal(state.trainable, only_ll)
+    assert 0 < only_ll.sum() < only_ll.size
+    resumed = ll_under_rule.first_state(trainer, "ignored", resume_from=runs["maze"])
+    assert int(resumed.iteration) == 2

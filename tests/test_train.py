@@ -4,6 +4,7 @@ One CLI run per task (cliff: variable HL; maze: fixed period 50; goal: the flat 
 is shared by every test; resume and transfer reuse the cliff run's compiled program.
 """
 
+import dataclasses
 import importlib.metadata
 import json
 import os
@@ -376,6 +377,9 @@ INVALID_TRAIN = [
     (["--task", "cliff", "--pillars", "0"], "the cliff task has no pillars"),
     (["--task", "goal", "--pillars", "-1"], "--pillars -1 must not be negative"),
     (["--task", "goal", "--pillars", "500"], "500 pillars 1.2 m apart do not fit the 13.0 m"),
+    (["--task", "maze", "--goal-distance", "2"], "only goal finding has a goal, not maze"),
+    (["--task", "goal", "--goal-distance", "2"], "draws goals in the open arena; add --pillars 0"),
+    (["--task", "goal", "--pillars", "0", "--goal-distance", "9"], "must lie in (0, 5.5]"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
     (["--ll-from", "nowhere"], "nowhere does not exist; give a run directory or checkpoint"),
     (["--coordinator", "localhost:1"], "needs all of --coordinator, --num-processes and"),
@@ -445,3 +449,13 @@ def test_iterate_runs_to_the_last_iteration_or_until_its_minutes_are_up():
     cut = list(trainer.iterate(_one_iteration, _Counter([0, 0]), last=5, minutes=0.0))
     assert len(cut) == 1 and cut[0][-1] and cut[0][0].iteration.tolist() == [1, 1]
     assert list(trainer.iterate(_one_iteration, _Counter(5), last=5)) == []
+
+
+def test_a_near_goal_run_keeps_its_goals_in_the_open_and_meets_corners_among_pillars(runs):
+    from pixels2legs.learn.evaluation import Evaluation
+    near = Evaluation(str(runs["goal"]))
+    near.config = dataclasses.replace(near.config, pillars=0, goal_distance=2.0)
+    assert near.on("goal").config.goal_distance == 2.0
+    among = near.on("goal", pillars=40)
+    assert among.config.goal_distance is None and among.config.pillars == 40
+    assert among.trainer.task.config.goal_distance is None

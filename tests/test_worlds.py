@@ -189,6 +189,22 @@ def test_a_maze_without_pillars_resets_and_ends_only_at_the_walls():
     assert bool(open_arena.touches(jnp.array([6.3, 0.0]), 0.0, state.world))
 
 
+def test_near_goals_lie_at_their_distance_all_around_and_only_in_an_open_arena():
+    def goals(**settings):
+        task = tasks.make("goal", num_pillars=0, max_steps=STEPS, **settings)
+        worlds, _ = jax.jit(jax.vmap(task.sample_world))(jax.random.split(jax.random.key(3), 64))
+        return np.asarray(worlds.goal)
+
+    near = goals(goal_distance=2.0)
+    np.testing.assert_allclose(np.linalg.norm(near, axis=1), 2.0, rtol=1e-5)
+    quadrants = {(bool(x > 0), bool(y > 0)) for x, y in near}
+    assert len(quadrants) == 4 and len({tuple(g) for g in near.round(3)}) > 32
+    corners = goals()
+    np.testing.assert_allclose(np.abs(corners), 5.5)  # the default: a corner, 1 m in
+    with pytest.raises(ValueError, match="not kept clear of pillars; use an open arena"):
+        tasks.make("goal", goal_distance=2.0)
+
+
 @pytest.mark.parametrize("blow_up", ["nan_position", "exploding_speed"])
 def test_an_unstable_episode_ends_with_a_finite_return_and_a_reason(blow_up):
     c = _compiled("cliff")

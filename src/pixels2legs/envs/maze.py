@@ -15,7 +15,9 @@ Maze traversal reward: f(|x(t)| - |x(t-1)|), moving away from the origin.
 Goal finding: the goal is one of the corners (``goal_inset`` m in from the walls), drawn per
 episode; reward w f(|x(t-1) - g| - |x(t) - g|) + (1 - w) f(|x(t)| - |x(t-1)|) with
 w = |x(t)| / |g| clipped to [0, 1] (past |g| the paper's formula would make the traversal term
-negative). The episode ends with success within ``goal_radius`` m of the goal.
+negative). The episode ends with success within ``goal_radius`` m of the goal. With
+``goal_distance`` (an option for the open arena, not the paper's) the goal lies that far from the
+start in a uniformly drawn direction instead: near goals all around ask the LL to turn both ways.
 HL task input (``task_frame``): "world", the default, is (x, y, cos yaw, sin yaw) with x, y the
 robot's position relative to the origin (traversal) or the goal, in world axes. "robot" (an
 option, not the paper's reading) gives the target as the robot sees it: how far it lies ahead and
@@ -55,6 +57,7 @@ class MazeConfig:
     goal_inset: float = 1.0  # m from each wall to a corner goal
     goal_radius: float = 0.5
     footprint: tuple[float, float] = (0.34, 0.2)  # half length, half width of the robot (m)
+    goal_distance: float | None = None  # m from the start, any direction (None: a corner)
     max_steps: int = world.MAX_STEPS
     camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=0.0)
     task_frame: str = "world"  # axes of the HL's task input: "world" or "robot"
@@ -70,6 +73,19 @@ class MazeConfig:
                              f"the {self.arena} m arena; use fewer pillars or a smaller spacing")
         if self.num_pillars < 0:
             raise ValueError("num_pillars must not be negative")
+        self._check_goal_distance()
+
+    def _check_goal_distance(self) -> None:
+        if self.goal_distance is None:
+            return
+        farthest = self.arena / 2 - self.goal_inset
+        if not 0 < self.goal_distance <= farthest:
+            raise ValueError(f"goal distance {self.goal_distance} m must lie in (0, {farthest}] "
+                             f"to keep the goal {self.goal_inset} m inside the walls")
+        if self.num_pillars:
+            raise ValueError(f"goal distance {self.goal_distance} m: such goals are not kept "
+                             f"clear of pillars; use an open arena (0 pillars, not "
+                             f"{self.num_pillars})")
 
     @property
     def corners(self) -> np.ndarray:
@@ -170,11 +186,15 @@ class Maze(task.Task):
         k_pillars, k_heading, k_goal = jax.random.split(rng, 3)
         centres = place_pillars(self.config, k_pillars)
         pos = jnp.asarray(self.mx.geom_pos).at[self.pillars, :2].set(centres)
-        goal = jnp.asarray(self.config.corners)[jax.random.randint(k_goal, (), 0, 4)]
+        goal = self.draw_goal(k_goal)
         qpos = jnp.asarray(robot.standing_qpos(self.model))
         yaw = jax.random.uniform(k_heading, (), maxval=2 * math.pi)
         qpos = qpos.at[3:7].set(world.heading_quat(yaw))
         return World(geom_pos=pos, geom_quat=jnp.asarray(self.mx.geom_quat), goal=goal), qpos
+
+    def draw_goal(self, rng) -> jax.Array:
+        """One of the four corner goals."""
+        return jnp.asarray(self.config.corners)[jax.random.randint(rng, (), 0, 4)]
 
     def origin(self, w: World):
         return jnp.zeros(2)
@@ -227,6 +247,14 @@ class Goal(Maze):
 
     def goal_marker(self, w: World):
         return w.goal, self.config.goal_radius
+
+    def draw_goal(self, rng) -> jax.Array:
+        """A corner goal, or with ``goal_distance`` one that far from the start in any
+        direction."""
+        if self.config.goal_distance is None:
+            return super().draw_goal(rng)
+        angle = jax.random.uniform(rng, (), maxval=2 * math.pi)
+        return self.config.goal_distance * jnp.stack([jnp.cos(angle), jnp.sin(angle)])
 
     def origin(self, w: World):
         return w.goal

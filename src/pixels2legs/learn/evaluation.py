@@ -47,16 +47,18 @@ class Evaluation:
            pillars: int | None = None) -> Evaluation:
         """This policy on ``task`` with episodes of ``max_steps`` LL steps among ``pillars``
         pillars (each defaulting to the checkpoint's own); refuses a task the policy's inputs
-        do not fit."""
+        do not fit. A run trained on near goals (``goal_distance``) keeps them in the open
+        arena; among pillars its goals are the corners."""
         own = self.config
         task = task or own.task
         maze_like = has_task_frame(task)  # the check below says why these fall back
         if pillars is None:
             pillars = own.pillars if maze_like else None
+        near_goals = own.goal_distance if task == "goal" and pillars == 0 else None
         config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
                                      task_frame=own.task_frame if maze_like else "world",
                                      hl_start=own.hl_start if maze_like else "fresh",
-                                     pillars=pillars)
+                                     pillars=pillars, goal_distance=near_goals)
         if config == own:
             return self
         moved = copy.copy(self)

@@ -92,6 +92,11 @@ def flags() -> list[Flag]:
                f"task's {maze.MazeConfig.num_pillars}); 0 is an open arena, a first stage for "
                "--ll-from (not the paper's)"),
           optional=True),
+        F("--goal-distance", ("goal_distance",),
+          dict(type=float, metavar="M", help="goal finding with --pillars 0: each goal M m from "
+               "the start in a random direction instead of a corner, so the LL learns to turn "
+               "both ways (a first stage for --ll-from; not the paper's)"),
+          optional=True),
         F("--hl-start", ("hl_start",),
           dict(choices=hl_rule.HL_STARTS, help="fresh: a random HL (the paper's); free-space "
                "(maze tasks, with --ll-from): the HL cloned from a hand-written rule that turns "

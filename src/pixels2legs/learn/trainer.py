@@ -48,6 +48,7 @@ class TrainConfig:
     task_frame: str = "world"  # axes of the HL's task input, where the task has one
     hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
     pillars: int | None = None  # pillars in a maze task's arena (None: the task's own)
+    goal_distance: float | None = None  # goal finding: goals this far off, any direction
 
     def __post_init__(self):
         if self.task not in tasks.names():
@@ -64,6 +65,7 @@ class TrainConfig:
             if value < least:
                 raise ValueError(f"{name} {value} must be at least {least}")
         self._check_pillars()
+        self._check_goal_distance()
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
         self._check_ll_noise_scale()
@@ -78,6 +80,18 @@ class TrainConfig:
                              "leave --pillars out")
         if self.pillars < 0:
             raise ValueError(f"--pillars {self.pillars} must not be negative (0: an open arena)")
+
+    def _check_goal_distance(self) -> None:
+        if self.goal_distance is None:
+            return
+        if self.task != "goal":
+            raise ValueError(f"--goal-distance {self.goal_distance}: only goal finding has a "
+                             f"goal, not {self.task}; leave --goal-distance out")
+        if self.pillars != 0:
+            raise ValueError(f"--goal-distance {self.goal_distance} draws goals in the open "
+                             "arena; add --pillars 0")
+        dataclasses.replace(tasks.default_config(self.task), num_pillars=0,
+                            goal_distance=self.goal_distance)  # refuses one beyond the walls
 
     def _check_ll_noise_scale(self) -> None:
         if not 0 < self.ll_noise_scale < float("inf"):
@@ -104,7 +118,7 @@ class TrainConfig:
 
     # the parts of a config that shape the compiled program
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
-                      "task_frame", "pillars")
+                      "task_frame", "pillars", "goal_distance")
 
     @property
     def program(self) -> tuple:
@@ -149,14 +163,18 @@ def has_task_frame(name: str) -> bool:
 
 
 def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int,
-              task_frame: str = "world", pillars: int | None = None) -> tasks.Task:
+              task_frame: str = "world", pillars: int | None = None,
+              goal_distance: float | None = None) -> tasks.Task:
     """The task with its episode length, the camera resolution the policy reads and, where it
-    has a task input, that input's frame and the number of pillars (None: the task's own)."""
+    has a task input, that input's frame, the number of pillars (None: the task's own) and
+    goal finding's goal distance (None: the corners)."""
     cam = dataclasses.replace(tasks.default_config(name).camera,
                               resolution=policy_config.resolution)
     maze_settings = {"task_frame": task_frame} if has_task_frame(name) else {}
     if pillars is not None:
         maze_settings["num_pillars"] = pillars
+    if goal_distance is not None:
+        maze_settings["goal_distance"] = goal_distance
     return tasks.make(name, max_steps=max_steps, camera=cam, **maze_settings)
 
 
@@ -173,7 +191,7 @@ class Trainer:
         self.config = config
         self.compiler_options = xla_options.compiler_options(xla)
         self.task = make_task(config.task, config.policy, config.max_steps, config.task_frame,
-                              config.pillars)
+                              config.pillars, config.goal_distance)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.strategy = optimizers.make(config.ars)
