@@ -63,7 +63,9 @@ def training_base(args) -> Evaluation:
     base = Evaluation(args.checkpoint).on("goal", pillars=args.pillars)
     population = ars.ARSConfig(directions=args.directions, top=args.top, episodes=1,
                                step_size=args.step_size, noise=args.noise)
-    config = dataclasses.replace(base.config, ars=population, finetune_ll=True)
+    # its record: both levels' noise at the one nu, the loaded LL (if any) trained on
+    config = dataclasses.replace(base.config, ars=population, ll_noise_scale=1.0,
+                                 finetune_ll=base.config.ll_from is not None)
     trained = copy.copy(base)
     trained.config, trained.trainer = config, Trainer(config)
     return trained
