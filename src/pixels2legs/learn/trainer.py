@@ -90,8 +90,6 @@ class TrainConfig:
         if self.pillars != 0:
             raise ValueError(f"--goal-distance {self.goal_distance} draws goals in the open "
                              "arena; add --pillars 0")
-        dataclasses.replace(tasks.default_config(self.task), num_pillars=0,
-                            goal_distance=self.goal_distance)  # refuses one beyond the walls
 
     def _check_ll_noise_scale(self) -> None:
         if not 0 < self.ll_noise_scale < float("inf"):
