@@ -21,8 +21,9 @@ import json
 from pathlib import Path
 
 import jax
+import jax.numpy as jnp
 
-from pixels2legs.learn import ars, checkpoints, hl_rule
+from pixels2legs.learn import ars, checkpoints
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 from pixels2legs.learn.trainer import Trainer
 
@@ -49,17 +50,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def ruled(base: Evaluation, args) -> Evaluation:
-    """``base`` (on a trainer of the training population) steered by the gap rule, calibrated
-    once on ``base``'s own LL: the rule stays fixed while the LL learns."""
-    rule = dataclasses.replace(hl_rule.calibrate(base.trainer.hierarchy, base.params,
-                                                 base.normalizer), gain=args.gain)
-    return oracle_hl.with_gap(base, rule, args.reach, args.width, view=args.view)
-
-
 def training_base(args) -> Evaluation:
     """The checkpoint on goal finding among ``--pillars``, with a fresh trainer of the training
-    population (a private one: ``with_hl`` replaces its HL)."""
+    population (a private one: ``oracle_hl.with_hl`` copies it to replace its HL)."""
     base = Evaluation(args.checkpoint).on("goal", pillars=args.pillars)
     population = ars.ARSConfig(directions=args.directions, top=args.top, episodes=1,
                                step_size=args.step_size, noise=args.noise)
@@ -84,9 +77,8 @@ def first_state(trainer: Trainer, checkpoint: str, resume_from: Path | None = No
         return state
     params = trainer.unravel(state.theta)
     return state.replace(trainable=trainer.per_level(params, 0.0, 1.0) > 0,
-                         noise_scale=trainer.per_level(params, 1.0, 1.0),
-                         iteration=jax.numpy.int32(0),
-                         horizon=jax.numpy.int32(trainer.config.max_steps))
+                         noise_scale=jnp.ones_like(state.theta),
+                         iteration=jnp.int32(0), horizon=jnp.int32(trainer.config.max_steps))
 
 
 def score(driven: Evaluation, state: ars.ARSState, episodes: int) -> dict:
@@ -98,10 +90,9 @@ def score(driven: Evaluation, state: ars.ARSState, episodes: int) -> dict:
 
 def main(argv=None) -> None:
     args = parse_args(argv)
-    base = training_base(args)
-    driven = ruled(base, args)
+    driven, _ = oracle_hl.calibrated_gap(training_base(args), args.gain, args.reach, args.width,
+                                         args.view)
     trainer = driven.trainer
-    trainer.iteration = trainer.jit(trainer._iteration, donate_argnums=0)
     out = Path(args.out)
     if not args.resume:
         checkpoints.save_config_dict(out, trainer.config.to_dict())

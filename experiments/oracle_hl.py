@@ -55,8 +55,8 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
     """A copy of ``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's
     output in [-1, 1]; -1, the default, the shortest); with ``rate``, each decision moves each
     of the command's entries at most ``rate`` from the last command. Its trainer and hierarchy
-    are copies with their own compiled episodes: trainers are shared by shape within a process,
-    and a compiled program would keep the HL it was traced with."""
+    are copies with their own compiled episodes and iteration: trainers are shared by shape
+    within a process, and a compiled program would keep the HL it was traced with."""
     def think(params, norm, walker):
         command = command_of(walker)
         if rate is not None:
@@ -68,6 +68,7 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
     trainer = copy.copy(evaluation.trainer)
     trainer.hierarchy = hierarchy
     trainer.episodes = trainer.jit(hierarchy.run, static_argnums=3)
+    trainer.iteration = trainer.jit(trainer._iteration, donate_argnums=0)  # trains under it
     driven = copy.copy(evaluation)
     driven.trainer = trainer
     return driven
@@ -164,6 +165,15 @@ def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: fl
     return with_hl(evaluation, command_of)
 
 
+def calibrated_gap(evaluation: Evaluation, gain: float, reach: float, width: float,
+                   view: str = "camera"):
+    """(``evaluation`` steered by the gap rule, that rule): its straight command and left turn
+    calibrated once on ``evaluation``'s own LL, turning by ``gain`` per radian."""
+    rule = dataclasses.replace(hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
+                                                 evaluation.normalizer), gain=gain)
+    return with_gap(evaluation, rule, reach, width, view=view), rule
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", help="a maze or goal checkpoint with a 2-D latent")
@@ -188,10 +198,8 @@ def main(argv=None) -> None:
         raise SystemExit(f"--view {args.view}: only the gap rule reads the map; add --rule gap")
     evaluation = Evaluation(args.checkpoint).on(args.task, pillars=args.pillars)
     if args.rule == "gap":
-        rule = dataclasses.replace(hl_rule.calibrate(evaluation.trainer.hierarchy,
-                                                     evaluation.params, evaluation.normalizer),
-                                   gain=args.gain)
-        evaluation = with_gap(evaluation, rule, args.reach, args.width, view=args.view)
+        evaluation, rule = calibrated_gap(evaluation, args.gain, args.reach, args.width,
+                                          args.view)
         described = {"reach": args.reach, "width": args.width, "view": args.view,
                      "straight": rule.straight,
                      "left_turn": rule.left_turn}

@@ -215,7 +215,8 @@ def test_the_oracles_refuse_a_map_view_or_a_rate_they_would_ignore():
 def test_a_rate_limited_oracle_moves_its_command_towards_the_target_a_step_at_a_time():
     import types
     import jax.numpy as jnp
-    hierarchy, trainer = types.SimpleNamespace(), types.SimpleNamespace(jit=lambda f, **_: f)
+    hierarchy, trainer = types.SimpleNamespace(), types.SimpleNamespace(jit=lambda f, **_: f,
+                                                                _iteration=None)
     trainer.hierarchy, hierarchy.run = hierarchy, None
     evaluation = types.SimpleNamespace(trainer=trainer)
     driven = oracle_hl.with_hl(evaluation, lambda walker: jnp.array([1.0, -1.0]), rate=0.25)
@@ -384,6 +385,7 @@ def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer
     assert base.trainer.hierarchy.think == shared_think
     assert base.trainer.episodes is shared_episodes
     assert first.trainer.episodes is not second.trainer.episodes
+    assert first.trainer.iteration is not base.trainer.iteration  # it trains under its HL
     # these command_of ignore the walker, so think runs without one
     assert second.trainer.hierarchy.think(None, None, None).command.tolist() == [1.0, 1.0]
     assert float(first.trainer.hierarchy.think(None, None, None).duration) == -1.0
