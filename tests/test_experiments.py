@@ -14,6 +14,7 @@ from pixels2legs.learn import progress
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
+import ars_signal  # noqa: E402
 import best_member  # noqa: E402
 import common  # noqa: E402
 import goal_bearing  # noqa: E402
@@ -404,3 +405,22 @@ def test_training_the_ll_under_a_rule_starts_from_the_checkpoint_with_only_the_l
     assert 0 < only_ll.sum() < only_ll.size
     resumed = ll_under_rule.first_state(trainer, "ignored", resume_from=runs["maze"])
     assert int(resumed.iteration) == 2
+
+
+def test_the_signal_share_is_the_directions_own_variance_against_the_worlds():
+    rng = np.random.default_rng(0)
+    noise = rng.normal(0, 2.0, (400, 64))
+    assert abs(ars_signal.signal_share(noise)) < 0.01  # the worlds alone: no signal
+    effect = rng.normal(0, 1.0, (400, 1))  # each direction's own mean difference
+    assert ars_signal.signal_share(effect + noise) == pytest.approx(1 / 5, abs=0.03)
+    low, high = ars_signal.bootstrap(effect + noise, draws=200)
+    assert low < 0.2 < high
+
+
+def test_the_gradient_cosine_grows_with_the_population_and_is_zero_without_signal():
+    assert ars_signal.gradient_cosine(0.0, 1024, 3, 3000) == 0.0
+    assert ars_signal.gradient_cosine(-0.01, 1024, 3, 3000) == 0.0
+    # N rho / (N rho + P) with every world pure signal: 100 / (100 + 300)
+    assert ars_signal.gradient_cosine(1.0, 100, 5, 300) == pytest.approx(0.5)
+    cosines = [ars_signal.gradient_cosine(0.01, n, e, 3000) for n, e in ars_signal.POPULATIONS]
+    assert cosines == sorted(cosines) and cosines[-1] < 0.2
