@@ -33,7 +33,7 @@ from pixels2legs.learn.evaluation import Evaluation
 from pixels2legs.learn.trainer import Trainer
 
 # (directions, episodes per direction) at which the cosine is predicted: the CPU runs' 32 x 1 and
-# 128 x 1, the GPU queue's 1024 x 1, and the default config's 1024 x 3
+# 128 x 1, a GPU's 1024 x 1, and the default config's 1024 x 3
 POPULATIONS = ((32, 1), (128, 1), (1024, 1), (1024, 3))
 
 
