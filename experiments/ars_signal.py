@@ -29,8 +29,7 @@ import numpy as np
 
 from pixels2legs.envs.world import Reason
 from pixels2legs.learn import ars, checkpoints
-from pixels2legs.learn.evaluation import Evaluation
-from pixels2legs.learn.trainer import Trainer
+from pixels2legs.learn.trainer import Trainer, TrainConfig
 
 # (directions, episodes per direction) at which the cosine is predicted: the CPU runs' 32 x 1 and
 # 128 x 1, a GPU's 1024 x 1, and the default config's 1024 x 3
@@ -40,11 +39,13 @@ POPULATIONS = ((32, 1), (128, 1), (1024, 1), (1024, 3))
 def pairs_on_worlds(checkpoint: str, directions: int, worlds: int, seed: int):
     """(returns (2N + 1, W): the + rows, the - rows, then the centre; successes alike; the number
     of trainable coordinates weighted by their noise scale squared)."""
-    base = Evaluation(checkpoint)
-    config = dataclasses.replace(base.config, ars=dataclasses.replace(
-        base.config.ars, directions=directions, top=directions, episodes=1))
+    run_dir, iteration = checkpoints.run_dir_of(checkpoint)
+    own = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
+    config = dataclasses.replace(own, ars=dataclasses.replace(
+        own.ars, directions=directions, top=directions, episodes=1))
     trainer = Trainer(config)
-    tree = checkpoints.restore(*checkpoints.run_dir_of(checkpoint))
+    tree = checkpoints.restore(run_dir, iteration)
+    checkpoints.check_params(tree["params"], trainer.template, checkpoint)
     state = checkpoints.state_from_tree(tree, trainer.ravel, config.max_steps, trainer.strategy)
     state = state.replace(key=jax.random.key_data(jax.random.key(seed)))
     population, _, _ = trainer.strategy.ask(state)
