@@ -3,8 +3,9 @@ pair, measured on many independent worlds.
 
     python experiments/ars_signal.py RUN/checkpoints/N --directions 32 --worlds 16
 
-Draws ``--directions`` directions at the checkpoint's own noise (and its per-level noise scale)
-and plays each pair theta +- nu delta on the same ``--worlds`` worlds, the centre theta too.
+Draws ``--directions`` directions at the checkpoint's own noise (``--noise`` sets another; the
+per-level noise scale stays the run's) and plays each pair theta +- nu delta on the same
+``--worlds`` worlds, the centre theta too.
 The difference d = r+ - r- on one world is signal (what the direction does on average over
 worlds) plus noise (what the world does). An analysis of variance over the worlds gives
 ``signal_share``, the share of one world's d that is signal, with a bootstrap interval over
@@ -36,13 +37,16 @@ from pixels2legs.learn.trainer import Trainer, TrainConfig
 POPULATIONS = ((32, 1), (128, 1), (1024, 1), (1024, 3))
 
 
-def pairs_on_worlds(checkpoint: str, directions: int, worlds: int, seed: int):
+def pairs_on_worlds(checkpoint: str, directions: int, worlds: int, seed: int,
+                    noise: float | None = None):
     """(returns (2N + 1, W): the + rows, the - rows, then the centre; successes alike; the number
-    of trainable coordinates weighted by their noise scale squared)."""
+    of trainable coordinates weighted by their noise scale squared; nu). ``noise``: nu (None:
+    the run's own)."""
     run_dir, iteration = checkpoints.run_dir_of(checkpoint)
     own = TrainConfig.from_dict(checkpoints.load_config_dict(run_dir))
     config = dataclasses.replace(own, ars=dataclasses.replace(
-        own.ars, directions=directions, top=directions, episodes=1))
+        own.ars, directions=directions, top=directions, episodes=1,
+        noise=own.ars.noise if noise is None else noise))
     trainer = Trainer(config)
     tree = checkpoints.restore(run_dir, iteration)
     checkpoints.check_params(tree["params"], trainer.template, checkpoint)
@@ -56,7 +60,7 @@ def pairs_on_worlds(checkpoint: str, directions: int, worlds: int, seed: int):
                                 ars.normalizer(state.obs), keys, False)
     weight = jnp.sum(jnp.where(state.trainable, state.noise_scale ** 2, 0.0))
     return (np.asarray(episodes.returns), np.asarray(episodes.reason) == int(Reason.GOAL),
-            float(weight))
+            float(weight), config.ars.noise)
 
 
 def signal_share(d: np.ndarray) -> float:
@@ -87,14 +91,17 @@ def main(argv=None) -> None:
     parser.add_argument("--directions", type=int, default=32)
     parser.add_argument("--worlds", type=int, default=16)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--noise", type=float, default=None,
+                        help="nu of the directions (default: the run's own)")
     args = parser.parse_args(argv)
-    returns, success, coordinates = pairs_on_worlds(args.checkpoint, args.directions,
-                                                    args.worlds, args.seed)
+    returns, success, coordinates, noise = pairs_on_worlds(args.checkpoint, args.directions,
+                                                    args.worlds, args.seed, args.noise)
     n = args.directions
     d = returns[:n] - returns[n:2 * n]
     share = signal_share(d)
     print(json.dumps({
         "checkpoint": args.checkpoint, "directions": n, "worlds": args.worlds,
+        "noise": noise,
         "signal_share": share, "signal_share_90": bootstrap(d),
         "pair_difference_std": float(d.std()), "coordinates": coordinates,
         "centre_return": float(returns[-1].mean()), "centre_success": float(success[-1].mean()),
