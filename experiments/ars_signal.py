@@ -94,8 +94,8 @@ def main(argv=None) -> None:
     parser.add_argument("--noise", type=float, default=None,
                         help="nu of the directions (default: the run's own)")
     args = parser.parse_args(argv)
-    returns, success, coordinates, noise = pairs_on_worlds(args.checkpoint, args.directions,
-                                                    args.worlds, args.seed, args.noise)
+    returns, success, coordinates, noise = pairs_on_worlds(
+        args.checkpoint, args.directions, args.worlds, args.seed, args.noise)
     n = args.directions
     d = returns[:n] - returns[n:2 * n]
     share = signal_share(d)
