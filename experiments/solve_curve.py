@@ -1,5 +1,6 @@
-"""The learning curve of one solving run: the population's mean return against training minutes,
-the evaluations of its checkpoints on fresh worlds as dots, and the task's threshold.
+"""The learning curve of one solving run: the population's mean return against training minutes
+(goal finding: its share of episodes that reach the goal), the evaluations of its checkpoints on
+fresh worlds as dots, and the task's threshold.
 
     python experiments/solve_curve.py RUN_DIR EVALUATION.json ... --out curve.png
         [--also OTHER_SEED_RUN_DIR ...]
@@ -19,6 +20,11 @@ from common import THRESHOLDS, plt
 from pixels2legs.learn import checkpoints, figures
 
 
+# the training column (progress.csv) drawn against each threshold's key, and its name
+TRAINING_CURVES = {"mean_return": ("mean_return", "mean return"),
+                   "success_rate": ("goal", "share of episodes at the goal")}
+
+
 def minutes_by_iteration(run_dir: Path) -> dict[int, float]:
     """Training minutes (the iterations' own seconds, summed) at the end of each iteration; 0
     at iteration 0, the policy the run started from."""
@@ -36,12 +42,13 @@ def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
 def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
          also: tuple[Path, ...] = ()) -> None:
     key, goal = THRESHOLDS[task]
+    column, name = TRAINING_CURVES[key]
     minutes = minutes_by_iteration(run_dir)
-    seconds, returns = figures.curve(run_dir, x="seconds")
+    seconds, returns = figures.curve(run_dir, x="seconds", y=column)
     fig, axis = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    axis.plot(seconds / 60.0, returns, label="population's mean return (training)")
+    axis.plot(seconds / 60.0, returns, label=f"population's {name} (training)")
     for other in also:
-        seconds, returns = figures.curve(other, x="seconds")
+        seconds, returns = figures.curve(other, x="seconds", y=column)
         axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another seed: {other.name}")
     labelled = set()
     for path in evaluations:

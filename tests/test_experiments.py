@@ -168,6 +168,19 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     assert (tmp_path / "curve.png").stat().st_size > 0
 
 
+def test_solve_curve_draws_goal_finding_as_the_share_of_episodes_at_the_goal(tmp_path,
+                                                                             monkeypatch):
+    rows = [{"iteration": i, "seconds": 60.0, "mean_return": 3.0, "goal": 0.1 * i}
+            for i in (1, 2)]
+    progress.write_rows(tmp_path / progress.CSV_FILE, rows, list(rows[0]))
+    (tmp_path / "config.json").write_text(json.dumps({"task": "goal"}))
+    drawn = []
+    monkeypatch.setattr(solve_curve.plt.Axes, "plot",
+                        lambda axis, x, y, *a, **k: drawn.append(list(np.ravel(y))))
+    solve_curve.main([str(tmp_path), "--out", str(tmp_path / "curve.png")])
+    assert drawn[0] == pytest.approx([0.1, 0.2])  # the goal column, not the return
+
+
 def test_the_oracle_reads_the_goals_bearing_from_either_frames_task_input():
     import jax.numpy as jnp
     # robot at (1, 0) facing +x, target at the origin: behind it; facing +y: to its left
