@@ -9,10 +9,12 @@ brax's ARS: flat observations (the LL's robot and TG inputs, no camera), the 15 
 actions (zeros are the nominal trot, like our LL at its start), observations normalized, one
 episode per perturbation of our episode length, our step size and noise. It stops at a number
 of env steps, not a clock: unless ``--brax-timesteps`` is given, ``--minutes`` becomes as many
-epochs of full-length episodes as fit at the pace of a timed run of brax's wrapped env
-(``brax_pace``); episodes that end early count fewer steps, so brax then runs more epochs than
-planned (the table gives what it ran). Our trainer: ``python -m pixels2legs.train --task
-cliff`` (the hrl policy, default config) with ``--minutes``. Training seconds are the
+epochs as fit at the pace of a timed run of brax's wrapped env (``brax_pace``). An epoch always
+computes whole episodes but counts only the steps lived, so the budget is those epochs' steps
+times the share of its computed steps our trainer lived in its minutes (both start at the
+nominal trot). Without that share brax trained twice the minutes asked (2026-12-21). The table
+gives what brax ran. Our trainer, first: ``python -m pixels2legs.train --task cliff`` (the hrl
+policy, default config) with ``--minutes``. Training seconds are the
 iterations' own for both (ours as ``train`` logs them; brax's as its epochs times its last
 epoch's time, brax's own walltime counting two compiles of its epoch); ``compile_s`` is the
 rest. Both are then scored on ``--eval-episodes`` fresh worlds (``EVALUATION_SEED``)
@@ -142,16 +144,18 @@ def brax_pace(options: dict) -> float:
     return (time.perf_counter() - began) * length / steps
 
 
-def brax_timesteps(exp: Experiment, options: dict) -> tuple[int, dict | None]:
-    """The step budget: ``--brax-timesteps``, or ``--minutes`` of full-length epochs at
-    ``brax_pace`` (capped at ``--iterations`` epochs, or ``SMALL_EPOCHS``)."""
+def brax_timesteps(exp: Experiment, options: dict, lived_share: float) -> tuple[int, dict | None]:
+    """The step budget: ``--brax-timesteps``, or the steps lived in ``--minutes`` of epochs at
+    ``brax_pace`` (capped at ``--iterations`` epochs, or ``SMALL_EPOCHS``) when episodes live
+    ``lived_share`` of their computed steps."""
     if exp.args.brax_timesteps:
         return exp.args.brax_timesteps, None
     epoch_s = brax_pace(options)
     cap = SMALL_EPOCHS if exp.args.small else exp.args.iterations
     epochs = max(1, min(cap, int(60.0 * exp.args.minutes / epoch_s)))
-    return epochs * epoch_steps(options), {"epoch_s_estimated": round(epoch_s, 3),
-                                           "epochs_planned": epochs}
+    steps = max(1, round(epochs * epoch_steps(options) * lived_share))
+    return steps, {"epoch_s_estimated": round(epoch_s, 3), "epochs_planned": epochs,
+                   "lived_share": round(lived_share, 3)}
 
 
 def train_ours(exp: Experiment) -> tuple[runs.Run, dict]:
@@ -167,8 +171,9 @@ def train_ours(exp: Experiment) -> tuple[runs.Run, dict]:
     run.state = runs.train(run, quiet=True, minutes=minutes)
     rows = progress.read_rows(run_dir / progress.CSV_FILE)
     seconds = sum(float(r["seconds"]) for r in rows)
+    lived = float(np.mean([float(r["lived_share"]) for r in rows]))
     return run, {"iterations": len(rows), "env_steps": int(rows[-1]["env_steps"]),
-                 "train_s": seconds, "wall_s": time.perf_counter() - began,
+                 "train_s": seconds, "wall_s": time.perf_counter() - began, "lived_share": lived,
                  "compile_s": run.trainer.compile_seconds,
                  "envs_per_iteration": run.trainer.envs}
 
@@ -254,10 +259,16 @@ def say(line: str) -> None:
 
 
 def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
-    """Each trainer trained, then scored at once, its row printed as it comes: a call cut
-    short keeps what it finished."""
+    """Each trainer trained, then scored at once, its row printed as it comes (a call cut
+    short keeps what it finished): ours first, whose lived share sets brax's step budget."""
+    run, ours = train_ours(exp)
+    say(f"ours trained: {ours['iterations']} iterations; scoring it")
+    our_episodes = score_ours(run, size)
+    hrl = policy.parameter_counts(run.config.policy, run.trainer.task.task_obs_dim)["total"]
+    our_row = row("pixels2legs ARS (hrl)", hrl, ours, summarize(TASK, our_episodes), size)
+    say(json.dumps(our_row))
     options = brax_options(size, exp.args)
-    timesteps, calibration = brax_timesteps(exp, options)
+    timesteps, calibration = brax_timesteps(exp, options, ours["lived_share"])
     exp.commands.append(f"brax.training.agents.ars.runs.train(BraxTask({TASK}), "
                         f"num_timesteps={timesteps}, "
                         + ", ".join(f"{k}={v}" for k, v in options.items()) + ")")
@@ -266,18 +277,13 @@ def compare(exp: Experiment, size: dict) -> tuple[list[dict], dict]:
     brax["envs_per_iteration"] = 2 * size["directions"]
     say(f"brax ARS trained: {brax['walltime_s']:.0f} s of brax's walltime; scoring it")
     brax_scored = score_brax(brax["make_policy"], brax["params"], size)
-    linear = brax_env.BraxTask(tasks.make(TASK)).observation_size * policy.LL_OUTPUTS
-    rows = [row("brax ARS (linear, flat obs)", linear, brax, brax_summary(brax_scored), size)]
-    say(json.dumps(rows[0]))
-    run, ours = train_ours(exp)
-    say(f"ours trained: {ours['iterations']} iterations; scoring it")
-    our_episodes = score_ours(run, size)
     same = np.array_equal(np.asarray(our_episodes.world.geom_pos)[0], brax_scored[3])
     if not same:
         raise SystemExit("brax_ars: the two evaluations drew different worlds")
-    hrl = policy.parameter_counts(run.config.policy, run.trainer.task.task_obs_dim)["total"]
-    rows.append(row("pixels2legs ARS (hrl)", hrl, ours, summarize(TASK, our_episodes), size))
-    say(json.dumps(rows[1]))
+    linear = brax_env.BraxTask(tasks.make(TASK)).observation_size * policy.LL_OUTPUTS
+    rows = [row("brax ARS (linear, flat obs)", linear, brax, brax_summary(brax_scored), size),
+            our_row]
+    say(json.dumps(rows[0]))
     shared = {"brax_options": options, "brax_timesteps": timesteps,
               "brax_calibration": calibration, "brax_own_eval_return": brax["brax_eval_return"],
               "brax_epoch_s": brax["epoch_s"] and round(brax["epoch_s"], 3),

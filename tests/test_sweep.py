@@ -115,6 +115,18 @@ def test_killed_sweep_resumes_to_the_same_members(swept, tmp_path):
     assert [int(r) for r in _column(member_dir(out, 1, 0.04), "iteration")] == [1, 2]
 
 
+def test_a_resume_at_its_target_scores_without_compiling_the_iteration(swept, tmp_path,
+                                                                       monkeypatch):
+    out = sweep_cli(tmp_path / "done")
+    (out / members.RESULTS_FILE).unlink()
+
+    def no_program(*args):
+        raise AssertionError("the iteration was compiled for no iteration")
+    monkeypatch.setattr(members, "sweep_program", no_program)
+    sweep.main(["--resume", str(out), "--iterations", "2", "--quiet"])
+    assert (out / members.RESULTS_FILE).read_text() == (swept / members.RESULTS_FILE).read_text()
+
+
 def test_search_runs_trials_and_keeps_the_best(tmp_path):
     """The GP proposes within a space of one shape, so every trial reuses the sweep program."""
     out = sweep_cli(tmp_path / "search", "--search", "2", "--directions-range", "2", "2",

@@ -172,9 +172,13 @@ def save_members(managers, states: ars.ARSState, unravel, first: bool = False) -
 
 def train_members(members: Members, iterations: int, minutes: float | None = None,
                   quiet: bool = False) -> Members:
-    """Iterate every member to ``iterations`` together, logging and checkpointing each."""
+    """Iterate every member to ``iterations`` together, logging and checkpointing each. Members
+    already there are returned as they are, with no program compiled (a resume that only
+    scores)."""
     trainer, every = members.trainer, members.configs[0].checkpoint_every
     start = int(members.states.iteration[0])
+    if start >= iterations:
+        return members
     managers = [checkpoints.manager(d) for d in members.run_dirs]
     if start == 0:
         save_members(managers, members.states, trainer.unravel, first=True)
