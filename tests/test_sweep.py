@@ -3,6 +3,7 @@ is a run directory, the best config goes back into ``train``, resume, the GP sea
 input. One tiny sweep program (4 members) serves every test."""
 
 import json
+import shutil
 
 import jax
 import numpy as np
@@ -117,7 +118,8 @@ def test_killed_sweep_resumes_to_the_same_members(swept, tmp_path):
 
 def test_a_resume_at_its_target_scores_without_compiling_the_iteration(swept, tmp_path,
                                                                        monkeypatch):
-    out = sweep_cli(tmp_path / "done")
+    out = tmp_path / "done"
+    shutil.copytree(swept, out)
     (out / members.RESULTS_FILE).unlink()
 
     def no_program(*args):

@@ -177,11 +177,13 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
     scores)."""
     trainer, every = members.trainer, members.configs[0].checkpoint_every
     start = int(members.states.iteration[0])
-    if start >= iterations:
-        return members
     managers = [checkpoints.manager(d) for d in members.run_dirs]
     if start == 0:
         save_members(managers, members.states, trainer.unravel, first=True)
+    if start >= iterations:
+        for mgr in managers:
+            mgr.wait_until_finished()
+        return members
     program, compile_s = sweep_program(trainer, members.states, members.rates)
     logs = [progress.ProgressLog(d, start, iterations, trainer.envs, quiet=True)
             for d in members.run_dirs]
