@@ -39,13 +39,19 @@ def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
     return int(data["iteration"]), float(result[key]), int(result["episodes"])
 
 
+def seed_prefix(path: Path) -> str:
+    """'seed N: ' where the evaluation names its seed (a sweep member's scoring), else ''."""
+    seed = json.loads(path.read_text()).get("seed")
+    return "" if seed is None else f"seed {int(seed)}: "
+
+
 def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
          also: tuple[Path, ...] = ()) -> None:
     key, goal = THRESHOLDS[task]
     column, name = TRAINING_CURVES[key]
     minutes = minutes_by_iteration(run_dir)
     seconds, returns = figures.curve(run_dir, x="seconds", y=column)
-    fig, axis = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    fig, axis = plt.subplots(figsize=(8, 5), constrained_layout=True)
     axis.plot(seconds / 60.0, returns, label=f"population's {name} (training)")
     for other in also:
         seconds, returns = figures.curve(other, x="seconds", y=column)
@@ -59,12 +65,15 @@ def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
                   label=None if label in labelled else label)
         labelled.add(label)
         if episodes >= 256:
-            axis.annotate(f"{value:.2f} (iteration {iteration})", (minutes[iteration], value),
-                          textcoords="offset points", xytext=(8, 4))
+            axis.annotate(f"{seed_prefix(path)}{value:.2f} (iteration {iteration})",
+                          (minutes[iteration], value), textcoords="offset points", xytext=(8, 4),
+                          fontsize=8)
     axis.axhline(goal, color="tab:gray", ls="--", label=f"threshold: {key} {goal}")
     axis.set(xlabel="training minutes", ylabel=key, title=f"{task}: learning curve")
     axis.grid(alpha=0.3)
-    axis.legend(loc="best", fontsize=8)
+    axis.margins(x=0.25)  # room on the right for the last checkpoints' labels
+    axis.set_xlim(-0.03 * axis.get_xlim()[1], None)
+    axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, fontsize=8)
     fig.savefig(out, dpi=90)
 
 

@@ -163,6 +163,9 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     (tmp_path / "cliff.json").write_text(json.dumps(shipped))
     assert solve_curve.minutes_by_iteration(tmp_path) == {0: 0.0, 1: 0.5, 2: 1.0, 3: 1.5, 4: 2.0}
     assert solve_curve.evaluation_point(tmp_path / "cliff.json", "mean_return") == (4, 8.5, 256)
+    assert solve_curve.seed_prefix(tmp_path / "cliff.json") == ""
+    (tmp_path / "member.json").write_text(json.dumps({"iteration": 2, "seed": 1.0}))
+    assert solve_curve.seed_prefix(tmp_path / "member.json") == "seed 1: "
     solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
                       str(tmp_path / "curve.png"), "--also", str(tmp_path)])
     assert (tmp_path / "curve.png").stat().st_size > 0
