@@ -129,7 +129,7 @@ def test_an_evaluation_moves_a_maze_policy_into_an_open_arena_and_back(runs):
         evaluate.Evaluation(runs["cliff"]).on(pillars=3)
 
 
-def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
+def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path, monkeypatch):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
     train.main(["--resume", str(split), "--iterations", "2"])
     assert flat(params_of(split)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
@@ -141,8 +141,13 @@ def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path):
     rows = progress.read_rows(killed / progress.CSV_FILE)
     assert [int(r["iteration"]) for r in rows] == [1, 2]
     summary = (killed / progress.SUMMARY_FILE).read_text()
+
+    def no_compiling(*_):
+        raise AssertionError("a resume at its target compiled the iteration")
+    monkeypatch.setattr(trainer.Trainer, "compiled", no_compiling)
     train.main(["--resume", str(killed)])  # at its target already: trains nothing
     assert (killed / progress.SUMMARY_FILE).read_text() == summary
+    assert flat(params_of(killed)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
 
 
 def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):

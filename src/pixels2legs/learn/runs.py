@@ -176,19 +176,24 @@ def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
 
 
 def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:
-    """Iterate to ``config.iterations`` (or for ``minutes``), logging and checkpointing."""
+    """Iterate to ``config.iterations`` (or for ``minutes``), logging and checkpointing. A run
+    already there compiles nothing (a resume at its target, or ``--iterations 0``)."""
     config, trainer, state = run.config, run.trainer, run.state
     mgr = checkpoints.manager(run.run_dir)
     start = int(state.iteration)
     if not mgr.all_steps():
         checkpoints.save(mgr, state, trainer.unravel)
-    compiled = trainer.compiled(state)
-    compile_s = trainer.compile_seconds
     log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet,
                                minutes)
-    log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
-                f"{trainer.envs} envs per iteration on {jax.device_count()} "
-                f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
+    if start >= config.iterations:
+        compiled, compile_s = None, 0.0
+        log.message(f"at iteration {start} of {config.iterations} already: nothing to train")
+    else:
+        compiled = trainer.compiled(state)
+        compile_s = trainer.compile_seconds
+        log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
+                    f"{trainer.envs} envs per iteration on {jax.device_count()} "
+                    f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
     for state, stats, seconds, out_of_time in iterate(compiled, state, config.iterations,
                                                       minutes):
         iteration = int(state.iteration)
