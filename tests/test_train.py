@@ -132,6 +132,8 @@ def test_an_evaluation_moves_a_maze_policy_into_an_open_arena_and_back(runs):
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path, monkeypatch):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
     train.main(["--resume", str(split), "--iterations", "2"])
+    summary = json.loads((split / progress.SUMMARY_FILE).read_text())
+    assert (summary["iterations_this_run"], summary["iterations_total"]) == (1, 2)
     assert flat(params_of(split)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
     killed = tmp_path / "killed"  # killed after logging iteration 2, before its checkpoint
     shutil.copytree(runs["cliff"], killed)

@@ -105,7 +105,8 @@ class ProgressLog:
             return  # a resume at its target trained nothing: keep the run's summary
         if self.rows:
             plot(self.rows, self.run_dir / PLOT_FILE)
-        summary = {"compile_s": compile_s, "iterations_this_run": len(self.rows),
+        summary = {"compile_s": compile_s, "iterations_this_run": self.run_iterations,
+                   "iterations_total": len(self.rows),
                    "env_steps_total": self.env_steps,
                    "steps_per_s_this_run": self.run_steps / max(self.run_seconds, 1e-9),
                    "wall_s_this_run": time.perf_counter() - self.started,
