@@ -40,9 +40,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 ROOT = Path(__file__).resolve().parent
 REPO = ROOT.parent
 SEEDS = ("0", "1", "2")
-# The experiments' population: 256 directions (top 128) x 3 episodes per seed; three seeds in
-# one program are 4608 envs, which leaves time for tens of iterations in ten minutes.
-BUDGET = ["--directions", "256", "--top", "128", "--episodes", "3"]
+# The experiments' population: the solving config's (the `cliff` preset: 32 directions, top 16,
+# one episode each), which brought the cliff's three seeds past its threshold in 233 iterations
+# (12.9 minutes on an H200, three seeds in one program); each setting's options come after it.
+BUDGET = ["--config", "cliff"]
 SMALL_POPULATION = ["--directions", "2", "--top", "1", "--episodes", "1", "--max-steps", "100"]
 SMALL = [*SMALL_POPULATION, "--iterations", "2", "--checkpoint-every", "1"]
 # The CPU studies: 32 directions (top 16), one episode of 1000 LL steps (2 s) each, 40 iterations,
@@ -67,8 +68,8 @@ def parser(description: str, cpu_study: bool = False) -> argparse.ArgumentParser
         size.add_argument("--cpu", action="store_true",
                           help="the short-episode CPU study: 32 directions, 2 s episodes, "
                                "40 iterations, 32 evaluation worlds, no time cap")
-    p.add_argument("--minutes", type=float, default=10.0, help="cap of each training run")
-    p.add_argument("--iterations", type=int, default=200, help="iterations of each run, at most")
+    p.add_argument("--minutes", type=float, default=15.0, help="cap of each training run")
+    p.add_argument("--iterations", type=int, default=240, help="iterations of each run, at most")
     p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
                    help="end this call before its wall clock passes MINUTES; run it again to "
                         "continue")

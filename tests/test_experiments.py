@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pixels2legs.learn import progress
+from pixels2legs.apps import sweep
+from pixels2legs.learn import options, progress
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
@@ -440,3 +441,11 @@ def test_the_gradient_cosine_grows_with_the_population_and_is_zero_without_signa
     assert ars_signal.gradient_cosine(1.0, 100, 5, 300) == pytest.approx(0.5)
     cosines = [ars_signal.gradient_cosine(0.01, n, e, 3000) for n, e in ars_signal.POPULATIONS]
     assert cosines == sorted(cosines) and cosines[-1] < 0.2
+
+
+def test_the_gpu_figures_train_at_the_solving_config_with_each_settings_options():
+    gpu = argparse.Namespace(profile="", args=argparse.Namespace(iterations=240))
+    argv = [*common.Experiment.config.fget(gpu), "--task", "maze", "--latent-dim", "4"]
+    config = options.config_from_args(sweep.parse_args(argv))
+    assert (config.task, config.policy.latent_dim, config.iterations) == ("maze", 4, 240)
+    assert (config.ars.directions, config.ars.top, config.ars.episodes) == (32, 16, 1)
