@@ -1,7 +1,7 @@
 """The big HL (32x32 depth image, more than 1e5 parameters) against the standard one on maze
 traversal and goal finding, three seeds each.
 
-    python experiments/big_cnn.py [--tasks maze goal] [--minutes 10] [--small | --cpu]
+    python experiments/big_cnn.py [--tasks maze goal] [--minutes 15] [--small | --cpu]
 """
 
 from common import Experiment, parser

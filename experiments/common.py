@@ -32,7 +32,8 @@ import matplotlib
 
 from pixels2legs import formatting
 from pixels2legs.apps import sweep
-from pixels2legs.learn import checkpoints, compile_cache, figures, members, progress
+from pixels2legs.learn import (checkpoints, compile_cache, figures, members, pretrained,
+                                progress)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -59,8 +60,14 @@ THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
 HIERARCHICAL = "hierarchical (hrl)"  # hrl_vs_flat's label of the hierarchical policy
 
 
+# each training run's cap: (minutes, iterations) of the figures' scripts (those with a CPU
+# study), which train the solving config's population, and of the others
+FIGURE_CAP, OTHER_CAP = (15.0, 240), (10.0, 200)
+
+
 def parser(description: str, cpu_study: bool = False) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=description)
+    minutes, iterations = FIGURE_CAP if cpu_study else OTHER_CAP
     size = p.add_mutually_exclusive_group()
     size.add_argument("--small", action="store_true",
                       help="a tiny CPU config that checks the script")
@@ -68,8 +75,9 @@ def parser(description: str, cpu_study: bool = False) -> argparse.ArgumentParser
         size.add_argument("--cpu", action="store_true",
                           help="the short-episode CPU study: 32 directions, 2 s episodes, "
                                "40 iterations, 32 evaluation worlds, no time cap")
-    p.add_argument("--minutes", type=float, default=15.0, help="cap of each training run")
-    p.add_argument("--iterations", type=int, default=240, help="iterations of each run, at most")
+    p.add_argument("--minutes", type=float, default=minutes, help="cap of each training run")
+    p.add_argument("--iterations", type=int, default=iterations,
+                   help="iterations of each run, at most")
     p.add_argument("--stop-after", type=float, default=None, metavar="MINUTES",
                    help="end this call before its wall clock passes MINUTES; run it again to "
                         "continue")
@@ -92,9 +100,12 @@ class Experiment:
         self.commands_of: dict[str, list[str]] = {}  # an entry's own commands (see entry)
         self.began = time.perf_counter()
 
-    def trained_run(self, task: str) -> Path:
-        """The trained policy on ``task`` that the analysis scripts use: the run of ``solve.py``,
-        or with ``--cpu`` the best seed of the CPU study ``hrl_vs_flat.py --cpu``."""
+    def trained_run(self, task: str) -> Path | str:
+        """The trained policy on ``task`` that the analysis scripts use: the package's shipped
+        policy of that task where there is one (its name), else the run of ``solve.py``; with
+        ``--small`` always that run, with ``--cpu`` the best seed of ``hrl_vs_flat.py --cpu``."""
+        if not self.profile and pretrained.is_shipped(task):
+            return task
         if self.profile != "cpu":
             return self.work.parent / "solve" / task
         sweep_dir = self.work.parent / "hrl_vs_flat" / f"{task}-{slug(HIERARCHICAL)}"
@@ -267,9 +278,11 @@ def machine() -> dict:
             "versions": progress.library_versions()}
 
 
-def from_repo(path: Path) -> str:
-    """``path`` as meta.json names it: from the repository's root."""
-    return str(path.relative_to(REPO))
+def from_repo(path: Path | str) -> str:
+    """``path`` as meta.json names it: from the repository's root (a shipped policy by name)."""
+    if isinstance(path, str) and pretrained.is_shipped(path):
+        return f"the shipped policy {path!r}"
+    return str(Path(path).relative_to(REPO))
 
 
 def members_of(sweep_dir: Path) -> list[Path]:

@@ -5,7 +5,7 @@ default set (``goal``). With ``--cpu`` there is no speed table (the GPU's is the
 matters), and the default set leaves out period 1, which costs as much as the flat CNN (one to two
 hours on a 2-core machine): ``--cpu --periods 1 variable`` runs it beside the variable period.
 
-    python experiments/hl_period.py [--periods 1 50 150 300 variable] [--minutes 10]
+    python experiments/hl_period.py [--periods 1 50 150 300 variable] [--minutes 15]
                                     [--small | --cpu]
     python experiments/hl_period.py --cpu --periods 1 variable
 """

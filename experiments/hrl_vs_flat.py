@@ -1,7 +1,7 @@
 """HRL against the flat CNN on the cliff, the maze and goal finding: evaluation return and
 training return against training episodes, at equal populations and iterations, three seeds.
 
-    python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 10] [--small | --cpu]
+    python experiments/hrl_vs_flat.py [--tasks cliff maze goal] [--minutes 15] [--small | --cpu]
 """
 
 from common import HIERARCHICAL, Experiment, parser

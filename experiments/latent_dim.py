@@ -1,6 +1,6 @@
 """Latent dimension 1, 2, 4 and 8 on the curved cliff: learning curves, three seeds each.
 
-    python experiments/latent_dim.py [--minutes 10] [--small | --cpu]
+    python experiments/latent_dim.py [--minutes 15] [--small | --cpu]
 """
 
 from common import Experiment, parser

@@ -1,7 +1,8 @@
 """Latent space analysis: a uniform 7x7 grid over the 2-D latent space fed to the trained goal
 LL for 1 s each from standing (``python -m pixels2legs.latent``): XY trajectories colour-coded by
-command and the grid of arrows, in ``<task>.png`` and ``<task>.json``. The LL is the goal run of
-``experiments/solve.py`` (``--task`` picks another), or with ``--cpu`` the best seed of
+command and the grid of arrows, in ``<task>.png`` and ``<task>.json``. The LL is the task's
+shipped policy where there is one, else its run of ``experiments/solve.py`` (``--task`` picks
+the task, default goal), or with ``--cpu`` the best seed of
 ``experiments/hrl_vs_flat.py --cpu``; ``meta.json`` keeps each task's summary.
 
     python experiments/latent_space.py [--task goal] [--small | --cpu]

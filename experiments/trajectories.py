@@ -2,8 +2,9 @@
 test of the paper's observation that the HL decides more often in sharp turns: the correlation
 between the path's curvature over each decision's span and the duration the HL chose for it.
 
-The policies are the runs of ``experiments/solve.py``; run it first. With ``--cpu`` they are the
-best hierarchical seeds of ``experiments/hrl_vs_flat.py --cpu`` on each task.
+The policies are the package's shipped ones where there are (cliff, maze), else the runs of
+``experiments/solve.py``. With ``--cpu`` they are the best hierarchical seeds of
+``experiments/hrl_vs_flat.py --cpu`` on each task.
 
     python experiments/trajectories.py [--tasks cliff maze goal] [--episodes 256] \
         [--max-steps N] [--small | --cpu]

@@ -444,7 +444,10 @@ def test_the_gradient_cosine_grows_with_the_population_and_is_zero_without_signa
 
 
 def test_the_gpu_figures_train_at_the_solving_config_with_each_settings_options():
-    gpu = argparse.Namespace(profile="", args=argparse.Namespace(iterations=240))
+    figure_args = common.parser("a figure", cpu_study=True).parse_args([])
+    assert (figure_args.minutes, figure_args.iterations) == (15.0, 240)
+    assert common.parser("solve").parse_args([]).minutes == 10.0  # solve.py's ten minutes
+    gpu = argparse.Namespace(profile="", args=figure_args)
     argv = [*common.Experiment.config.fget(gpu), "--task", "maze", "--latent-dim", "4"]
     config = options.config_from_args(sweep.parse_args(argv))
     assert (config.task, config.policy.latent_dim, config.iterations) == ("maze", 4, 240)

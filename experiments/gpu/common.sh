@@ -10,8 +10,9 @@ export PIXELS2LEGS_COMPILE_CACHE=$PWD/experiments/work/xla-cache
 mkdir -p "$PIXELS2LEGS_COMPILE_CACHE" experiments/work/runs
 OUT=${OUT:-experiments/work/out}
 mkdir -p "$OUT"
-snapshot() {
-  tar czf "$OUT/runs.tgz.tmp" -C experiments/work runs && mv "$OUT/runs.tgz.tmp" "$OUT/runs.tgz"
+snapshot() {  # SNAPSHOT: the folders of experiments/work/ that runs.tgz holds (default runs)
+  tar czf "$OUT/runs.tgz.tmp" -C experiments/work ${SNAPSHOT:-runs} \
+    && mv "$OUT/runs.tgz.tmp" "$OUT/runs.tgz"
   tar czf "$OUT/cache.tgz.tmp" -C experiments/work xla-cache && mv "$OUT/cache.tgz.tmp" "$OUT/cache.tgz"
 } 2>/dev/null
 ( while sleep 30; do snapshot; done ) & SNAP=$!

@@ -1,0 +1,13 @@
+# One figure of the paper: experiments/$FIGURE.py (e.g. latent_dim) for this call's MINUTES of
+# wall clock (default 6.5, its --stop-after; a finished sweep's scoring and the next one's
+# compiling may add about two minutes), resumed by the next call from experiments/work/$FIGURE
+# (carry experiments/work). Its results folder (experiments/results/$FIGURE/, what is finished
+# so far) comes back as results.tgz. env: FIGURE, MINUTES, ARGS (more flags, e.g. "--tasks cliff")
+FIGURE=${FIGURE:?set FIGURE, e.g. FIGURE=latent_dim}
+SNAPSHOT="runs $FIGURE"
+mkdir -p "experiments/work/$FIGURE"
+source experiments/gpu/common.sh
+python3 "experiments/$FIGURE.py" --stop-after "${MINUTES:-6.5}" $ARGS 2>&1 | quiet \
+  | tee "$OUT/$FIGURE.log" | tail -20
+[ ! -d "experiments/results/$FIGURE" ] \
+  || tar czf "$OUT/results.tgz" -C experiments/results "$FIGURE"
