@@ -183,17 +183,18 @@ def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.AR
     start = int(state.iteration)
     if not mgr.all_steps():
         checkpoints.save(mgr, state, trainer.unravel)
-    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet,
-                               minutes)
     if start >= config.iterations:
         compiled, compile_s = None, 0.0
-        log.message(f"at iteration {start} of {config.iterations} already: nothing to train")
+        what = f"at iteration {start} of {config.iterations} already: nothing to train"
     else:
         compiled = trainer.compiled(state)
         compile_s = trainer.compile_seconds
-        log.message(f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
-                    f"{trainer.envs} envs per iteration on {jax.device_count()} "
-                    f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
+        what = (f"{config.task} / {config.policy.kind} / HL {config.schedule.hl_period}: "
+                f"{trainer.envs} envs per iteration on {jax.device_count()} "
+                f"{jax.devices()[0].platform} device(s); compiled in {compile_s:.1f} s")
+    log = progress.ProgressLog(run.run_dir, start, config.iterations, trainer.envs, quiet,
+                               minutes)  # its clock starts after compiling
+    log.message(what)
     for state, stats, seconds, out_of_time in iterate(compiled, state, config.iterations,
                                                       minutes):
         iteration = int(state.iteration)
