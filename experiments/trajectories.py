@@ -78,7 +78,10 @@ def turn_statistics(run, grid: int) -> dict:
             "pearson": float(np.corrcoef(curvature, duration)[0, 1]),
             "spearman": float(np.corrcoef(rank(curvature), rank(duration))[0, 1]),
             "mean_duration_sharp_half": float(duration[sharp].mean()),
-            "mean_duration_gentle_half": float(duration[~sharp].mean())}
+            "mean_duration_gentle_half": float(duration[~sharp].mean()),
+            # how much the chosen duration varies at all (the HL may choose 50 to 300 steps)
+            "duration_percentiles_5_50_95": [float(q) for q in
+                                             np.percentile(duration, [5, 50, 95])]}
 
 
 if __name__ == "__main__":

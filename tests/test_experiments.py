@@ -28,6 +28,7 @@ import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
 import switch_error  # noqa: E402
 import tg_speed  # noqa: E402
+import trajectories  # noqa: E402
 
 
 @pytest.fixture
@@ -452,3 +453,17 @@ def test_the_gpu_figures_train_at_the_solving_config_with_each_settings_options(
     config = options.config_from_args(sweep.parse_args(argv))
     assert (config.task, config.policy.latent_dim, config.iterations) == ("maze", 4, 240)
     assert (config.ars.directions, config.ars.top, config.ars.episodes) == (32, 16, 1)
+
+
+def test_turn_statistics_find_short_decisions_in_sharp_turns_and_their_spread():
+    def episode():  # 8 blocks straight, a decision every 4; then a tight arc, one every 2
+        straight = [(0.1 * i, 0.0, float(i % 4 == 0)) for i in range(8)]
+        arc = [(0.8 + 0.3 * np.sin(a), 0.3 - 0.3 * np.cos(a), float(i % 2 == 0))
+               for i, a in enumerate(np.linspace(0.0, np.pi, 13))]
+        return np.array(straight + arc)
+    run = argparse.Namespace(path=np.array([[episode(), episode()]]))
+    turns = trajectories.turn_statistics(run, grid=50)
+    assert turns["decisions"] == 16  # 2 straight and 6 arc spans per episode
+    assert turns["mean_duration_sharp_half"] < turns["mean_duration_gentle_half"]
+    assert turns["pearson"] < 0
+    assert turns["duration_percentiles_5_50_95"] == [100.0, 100.0, 200.0]
