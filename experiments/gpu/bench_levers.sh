@@ -9,7 +9,7 @@ part() {  # part SECONDS NAME BENCH ARGS...: one bench process, its tables into 
     | tee -a "$OUT/bench_levers.log" | tail -6
 }
 part 300 unroll train --train-task cliff --directions 32 --train-episodes 1 --unroll 1 2 4 \
-  --train-iterations 2 --no-bare-physics
+  --train-iterations 4 --no-bare-physics
 for pairs in 8 4; do
   part 100 contacts$pairs physics worlds --task cliff --batch 4096 --worlds-batch 4096 \
     --steps 300 --repeats 2 --setting contact_pairs=$pairs
