@@ -19,6 +19,13 @@ snapshot() {  # SNAPSHOT: the folders of experiments/work/ that runs.tgz holds (
 finish() { kill $SNAP 2>/dev/null; snapshot; }
 trap finish EXIT
 quiet() { grep --line-buffered -v -i -E 'warp|^\s*$|it/s\]$'; }
+# bench_part SECONDS NAME BENCH ARGS...: one `pixels2legs.bench` process within SECONDS, its
+# tables into $OUT/NAME, its output appended to $BENCH_LOG (default $OUT/bench.log)
+bench_part() {
+  local seconds=$1 name=$2; shift 2
+  timeout "$seconds" python3 -m pixels2legs.bench "$@" --out "$OUT/$name" 2>&1 | quiet \
+    | tee -a "${BENCH_LOG:-$OUT/bench.log}" | tail -12
+}
 # sweep_and_score DIR TAG MINUTES TRAIN_S SCORE_S [SWEEP ARGS...]: begin the sweep DIR with those
 # args, or resume it, for MINUTES of training within TRAIN_S seconds; then score every member at
 # the iteration they reached within SCORE_S. Logs and tables go into $OUT, their names ending TAG.
