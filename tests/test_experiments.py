@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pixels2legs.apps import sweep
-from pixels2legs.learn import options, progress
+from pixels2legs.learn import ars, options, progress
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
@@ -24,6 +24,7 @@ import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
 import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
+import normalizer_drift  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
 import switch_error  # noqa: E402
@@ -140,6 +141,14 @@ def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkey
     assert trained == ["goal-variable", "goal-1", "goal-variable"]
     assert subset["variable"]["eval_return"] == len("goal-variable")
     assert (experiment.results / "goal-1-variable-variable-results.csv").exists()
+
+
+def test_the_drift_between_two_normalizers_is_the_mean_shift_in_stds_and_the_std_ratio():
+    loaded = ars.Normalizer(mean=np.array([0.0, 1.0]), std=np.array([2.0, 1.0]))
+    drifted = ars.Normalizer(mean=np.array([1.0, 1.0]), std=np.array([1.0, 1.5]))
+    assert normalizer_drift.shift(drifted, loaded) == {
+        "largest_mean_shift": 0.5, "least_std_ratio": 0.5, "largest_std_ratio": 1.5}
+    assert normalizer_drift.shift(loaded, loaded)["largest_mean_shift"] == 0.0
 
 
 def test_best_member_ranks_a_sweeps_members_by_their_last_training_returns(tmp_path):

@@ -165,6 +165,12 @@ def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):
     tuned = train_cli(tmp_path / "tuned", "--task", "cliff", "--seed", "5",
                       "--ll-from", str(runs["cliff"]), "--finetune-ll")
     assert not np.array_equal(flat(params_of(tuned)["low"]), flat(source["low"]))
+    # the cliff has no task input: every statistic is the LL's
+    assert not np.array_equal(checkpoints.restore(tuned)["obs"]["mean"], source_stats["mean"])
+    kept = train_cli(tmp_path / "kept", "--task", "cliff", "--seed", "5",
+                     "--ll-from", str(runs["cliff"]), "--finetune-ll", "--keep-ll-stats")
+    assert not np.array_equal(flat(params_of(kept)["low"]), flat(source["low"]))
+    assert checkpoints.restore(kept)["obs"]["mean"].tobytes() == source_stats["mean"].tobytes()
 
 
 def test_tg_turn_widens_a_transferred_ll_by_a_zero_turn_column_and_trains_it(runs, tmp_path):
@@ -378,6 +384,7 @@ INVALID_TRAIN = [
     (["--minutes", "0"], "--minutes 0.0 must be a positive number"),
     (["--seed", "-1"], "--seed -1 must be zero or positive"),
     (["--finetune-ll"], "--finetune-ll needs --ll-from CHECKPOINT"),
+    (["--ll-from", "cliff", "--keep-ll-stats"], "a frozen LL (or none) keeps its statistics"),
     (["--ll-noise-scale", "0"], "--ll-noise-scale 0.0 must be a positive number"),
     (["--ll-from", "cliff", "--ll-noise-scale", "0.5"], "the loaded LL is frozen"),
     (["--task", "cliff", "--task-frame", "robot"], "the cliff task has no task input to turn"),

@@ -103,6 +103,10 @@ def flags() -> list[Flag]:
                "towards free space, calibrated on the loaded LL (pixels2legs.learn.hl_rule)")),
         F("--finetune-ll", ("finetune_ll",),
           dict(action="store_true", help="train the loaded LL too")),
+        F("--keep-ll-stats", ("keep_ll_stats",),
+          dict(action="store_true", help="with --finetune-ll: the LL's input statistics stay "
+               "as loaded, as a frozen LL's do (default: they update on the new task, which a "
+               "large population does within a few iterations; not the paper's)")),
         F("--ll-noise-scale", ("ll_noise_scale",),
           dict(type=float, metavar="S", help="the LL's ARS noise (and so its V2-t step) times "
                "S, e.g. 0.25 to fine-tune a walking LL without breaking its gait (default 1: "

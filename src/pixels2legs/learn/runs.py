@@ -144,7 +144,8 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
     checkpoints.check_params(low, trainer.template["low"], f"--ll-from {config.ll_from}")
     return trainer.initial_state(config.seed, ll_params=low,
                                  freeze_ll=not config.finetune_ll, ll_stats=stats,
-                                 ll_noise_scale=config.ll_noise_scale)
+                                 ll_noise_scale=config.ll_noise_scale,
+                                 keep_ll_stats=config.keep_ll_stats)
 
 
 def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.PolicyConfig,

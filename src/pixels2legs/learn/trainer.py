@@ -44,6 +44,7 @@ class TrainConfig:
     checkpoint_every: int = 10
     ll_from: str | None = None  # checkpoint whose LL is loaded
     finetune_ll: bool = False  # train the loaded LL instead of freezing it
+    keep_ll_stats: bool = False  # a fine-tuned LL keeps its loaded input statistics
     ll_noise_scale: float = 1.0  # the LL's ARS directions times this (1: the paper's one nu)
     task_frame: str = "world"  # axes of the HL's task input, where the task has one
     hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
@@ -68,6 +69,9 @@ class TrainConfig:
         self._check_goal_distance()
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
+        if self.keep_ll_stats and not self.finetune_ll:
+            raise ValueError("--keep-ll-stats: a frozen LL (or none) keeps its statistics "
+                             "anyway; add --ll-from CHECKPOINT --finetune-ll or leave it out")
         self._check_ll_noise_scale()
         self._check_hl_start()
         optimizers.check(self.ars.optimizer)
@@ -241,9 +245,11 @@ class Trainer:
 
     def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
                       ll_stats: ars.RunningStats | None = None,
-                      ll_noise_scale: float = 1.0) -> ars.ARSState:
+                      ll_noise_scale: float = 1.0, keep_ll_stats: bool = False
+                      ) -> ars.ARSState:
         """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``), whose
-        directions are ``ll_noise_scale`` times the HL's."""
+        directions are ``ll_noise_scale`` times the HL's; ``ll_stats`` become the LL's input
+        statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``."""
         params = self.policy.init(jax.random.key(seed))
         if ll_params is not None:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
@@ -254,7 +260,8 @@ class Trainer:
                                    jax.random.key_data(jax.random.key(seed + 1)),
                                    self.hierarchy.obs_dim, trainable, horizon, scale)
         if ll_stats is not None:
-            state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim, freeze_ll)
+            state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim,
+                                        freeze_ll or keep_ll_stats)
         return state
 
     def shard(self, x):
