@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pixels2legs.learn import ars, checkpoints, compile_cache, evaluation
+from pixels2legs.learn import ars, compile_cache, evaluation, runs
 
 RESULTS = Path(__file__).resolve().parent / "results" / "normalizer_drift"
 
@@ -26,16 +26,12 @@ def parse_args() -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("checkpoint", help="RUN/checkpoints/N: the policy whose weights are scored")
     p.add_argument("--stats-from", required=True, metavar="CHECKPOINT",
-                   help="the checkpoint whose observation statistics replace the policy's own")
+                   help="the checkpoint (or shipped policy) whose observation statistics "
+                        "replace the policy's own")
     p.add_argument("--episodes", type=int, default=64, help="fresh worlds of each scoring")
     p.add_argument("--out", type=Path, default=RESULTS / "drift.jsonl",
                    help="JSON lines file the two scorings are added to")
     return p.parse_args()
-
-
-def stats_of(checkpoint: str) -> ars.RunningStats:
-    run_dir, iteration = checkpoints.run_dir_of(checkpoint)
-    return ars.RunningStats(**checkpoints.restore(run_dir, iteration)["obs"])
 
 
 def shift(own: ars.Normalizer, other: ars.Normalizer) -> dict:
@@ -52,7 +48,8 @@ def main() -> None:
     compile_cache.enable()
     own = evaluation.Evaluation(args.checkpoint)
     swapped = copy.copy(own)
-    swapped.normalizer = ars.normalizer(stats_of(args.stats_from))
+    _, _, stats = runs.ll_source(args.stats_from)  # a checkpoint's or shipped policy's
+    swapped.normalizer = ars.normalizer(stats)
     rows = []
     for label, policy in (("own statistics", own), ("statistics of --stats-from", swapped)):
         episodes = policy.run(args.episodes, evaluation.EVALUATION_SEED)
