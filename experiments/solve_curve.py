@@ -55,7 +55,7 @@ def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
     axis.plot(seconds / 60.0, returns, label=f"population's {name} (training)")
     for other in also:
         seconds, returns = figures.curve(other, x="seconds", y=column)
-        axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another seed: {other.name}")
+        axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another run: {other.name}")
     labelled = set()
     for path in evaluations:
         iteration, value, episodes = evaluation_point(path, key)
