@@ -1,0 +1,19 @@
+# Any run on from its last checkpoint (`train --resume RUN`) for MINUTES (default 6) within
+# TRAIN_S seconds (default 420); then its policy scored by `evaluate` on EPISODES (default 256)
+# fresh worlds within SCORE_S seconds (default 60) each: among each of PILLARS (maze tasks), or
+# where PILLARS is unset, on the run's own worlds. Evaluate writes each scoring into the run;
+# it is copied to $OUT. env: RUN (required; carry it in experiments/work/), MINUTES, TRAIN_S,
+# SCORE_S, EPISODES, PILLARS, LOG (the training log's name in $OUT, default resume)
+source experiments/gpu/common.sh
+[ -d "${RUN:?set RUN to a run directory}" ] || { echo "no run directory $RUN" >&2; exit 1; }
+timeout ${TRAIN_S:-420} python3 -m pixels2legs.train --resume "$RUN" --iterations 2000 \
+  --minutes ${MINUTES:-6} 2>&1 | quiet | tee "$OUT/${LOG:-resume}.log" | tail -5
+for P in ${PILLARS:-own}; do
+  among=(); [ "$P" = own ] || among=(--pillars "$P")
+  touch "$OUT/.scoring"
+  timeout ${SCORE_S:-60} python3 -m pixels2legs.evaluate "$RUN" --episodes ${EPISODES:-256} \
+    "${among[@]}" 2>&1 | quiet | tee "$OUT/evaluate-$P.log" | tail -12
+  for f in $(find "$RUN" -maxdepth 1 -name "evaluation-*.json" -newer "$OUT/.scoring"); do
+    cp "$f" "$OUT/"  # only what this scoring wrote
+  done
+done
