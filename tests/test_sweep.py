@@ -3,10 +3,12 @@ is a run directory, the best config goes back into ``train``, resume, the GP sea
 input. One tiny sweep program (4 members) serves every test."""
 
 import json
+import re
 import shutil
 
 import jax
 import numpy as np
+import orbax.checkpoint as ocp
 import pytest
 from conftest import TINY, train_cli
 
@@ -127,6 +129,28 @@ def test_a_resume_at_its_target_scores_without_compiling_the_iteration(swept, tm
     monkeypatch.setattr(members, "sweep_program", no_program)
     sweep.main(["--resume", str(out), "--iterations", "2", "--quiet"])
     assert (out / members.RESULTS_FILE).read_text() == (swept / members.RESULTS_FILE).read_text()
+
+
+def test_a_resume_refuses_a_member_trained_on_alone_and_keeps_its_checkpoints(swept, tmp_path):
+    """A member with one checkpoint past the others (a sweep killed while saving) resumes; one
+    with more was trained on by itself, and the sweep's resume would take it back."""
+    out = tmp_path / "branched"
+    shutil.copytree(swept, out)
+    ahead = member_dir(out, 1, 0.04)
+    mgr, tree = checkpoints.manager(ahead), checkpoints.restore(ahead)
+
+    def save_at(step):
+        mgr.save(step, args=ocp.args.StandardSave({**tree, "iteration": np.int32(step)}))
+        mgr.wait_until_finished()
+
+    save_at(3)
+    sweep.plan_to_resume(sweep.parse_args(["--resume", str(out)]))  # one past: a cut save
+    save_at(4)
+    with pytest.raises(SystemExit, match=re.escape(
+            f"{ahead} trained on alone past the sweep's iteration 2; go on with python -m "
+            f"pixels2legs.train --resume {ahead}")):
+        sweep.main(["--resume", str(out), "--quiet"])
+    assert checkpoints.manager(ahead).all_steps()[-1] == 4
 
 
 def test_search_runs_trials_and_keeps_the_best(tmp_path):

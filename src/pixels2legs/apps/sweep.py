@@ -11,7 +11,8 @@ advances them all, so M members cost one compilation and give the accelerator M 
 of one run. Each member is an ordinary run directory under ``OUT/members/`` (its own
 config.json, progress.csv, TensorBoard scalars and checkpoints), so ``evaluate``, ``render`` and
 ``train --resume`` work on it like on any run; members that share a seed start from the same
-policy and see the same worlds.
+policy and see the same worlds. A member trained on alone that way leaves the sweep: its
+``--resume`` then refuses, since it would take every member back to their common iteration.
 
 After the last iteration every member's unperturbed policy, and every seed's starting policy
 (the untrained baseline), is evaluated on the same ``--eval-episodes`` fresh worlds. The sweep
@@ -38,8 +39,8 @@ import sys
 from pathlib import Path
 
 from pixels2legs.learn import ars, checkpoints, compile_cache, options, search
-from pixels2legs.learn.members import (BEST_FILE, SWEEP_FILE, Grid, parse_values, results_table,
-                                 run_sweep, sweep_record)
+from pixels2legs.learn.members import (BEST_FILE, SWEEP_FILE, Grid, check_resumable, parse_values,
+                                 results_table, run_sweep, sweep_record)
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 
@@ -143,6 +144,8 @@ def plan_to_resume(args: argparse.Namespace) -> Plan:
     if args.iterations is not None:
         plan = dataclasses.replace(plan, base=dataclasses.replace(
             plan.base, iterations=args.iterations))
+    if plan.space is None:
+        check_resumable(plan.base, plan.grid, plan.out)
     return plan
 
 

@@ -118,12 +118,32 @@ def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     return Members(configs, run_dirs, trainer, stack(states))
 
 
+def saved_steps(base: TrainConfig, grid: Grid, out: Path) -> tuple[list[Path], list[list[int]]]:
+    """Each member's run directory and the iterations it has checkpoints of."""
+    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in grid.members(base)]
+    return run_dirs, [sorted(checkpoints.manager(d).all_steps()) for d in run_dirs]
+
+
+def check_resumable(base: TrainConfig, grid: Grid, out: Path) -> None:
+    """ValueError where a member was trained on alone (``train --resume`` on its directory):
+    it has more than one checkpoint past the last iteration every member has, where a sweep
+    killed while saving leaves at most one. Resuming the sweep would throw that work away."""
+    run_dirs, saved = saved_steps(base, grid, out)
+    if not all(saved):
+        return
+    common = min(steps[-1] for steps in saved)
+    ahead = [d for d, steps in zip(run_dirs, saved) if sum(s > common for s in steps) > 1]
+    if ahead:
+        raise ValueError(f"{ahead[0]} trained on alone past the sweep's iteration {common}; "
+                         f"go on with python -m pixels2legs.train --resume {ahead[0]} (resuming "
+                         "the sweep would take its members back to that iteration)")
+
+
 def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """The members at the last iteration every one of them has a checkpoint of."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in configs]
-    saved = [sorted(checkpoints.manager(d).all_steps()) for d in run_dirs]
+    run_dirs, saved = saved_steps(base, grid, out)
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
     common = min(steps[-1] for steps in saved)
