@@ -11,8 +11,9 @@ advances them all, so M members cost one compilation and give the accelerator M 
 of one run. Each member is an ordinary run directory under ``OUT/members/`` (its own
 config.json, progress.csv, TensorBoard scalars and checkpoints), so ``evaluate``, ``render`` and
 ``train --resume`` work on it like on any run; members that share a seed start from the same
-policy and see the same worlds. A member trained on alone that way leaves the sweep: its
-``--resume`` then refuses, since it would take every member back to their common iteration.
+policy and see the same worlds. A member trained on alone that way leaves the sweep: the
+sweep's ``--resume`` then refuses, since it would take every member back to their common
+iteration.
 
 After the last iteration every member's unperturbed policy, and every seed's starting policy
 (the untrained baseline), is evaluated on the same ``--eval-episodes`` fresh worlds. The sweep
