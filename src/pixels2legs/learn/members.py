@@ -87,6 +87,10 @@ def member_name(config: TrainConfig) -> str:
     return f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
 
 
+def member_dirs(configs: list[TrainConfig], out: Path) -> list[Path]:
+    return [out / MEMBERS_DIR / member_name(c) for c in configs]
+
+
 @dataclasses.dataclass
 class Members:
     """A sweep's members: their configs and run directories, the shared trainer, the stacked
@@ -111,24 +115,24 @@ def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """Fresh members (``--ll-from`` loaded as in ``train``), each with its run directory."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in configs]
+    run_dirs = member_dirs(configs, out)
     states = [runs.fresh_state(c, trainer, d) for c, d in zip(configs, run_dirs)]
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
     return Members(configs, run_dirs, trainer, stack(states))
 
 
-def saved_steps(base: TrainConfig, grid: Grid, out: Path) -> tuple[list[Path], list[list[int]]]:
-    """Each member's run directory and the iterations it has checkpoints of."""
-    run_dirs = [out / MEMBERS_DIR / member_name(c) for c in grid.members(base)]
-    return run_dirs, [sorted(checkpoints.manager(d).all_steps()) for d in run_dirs]
+def saved_steps(run_dirs: list[Path]) -> list[list[int]]:
+    """The iterations each member has checkpoints of."""
+    return [sorted(checkpoints.manager(d).all_steps()) for d in run_dirs]
 
 
 def check_resumable(base: TrainConfig, grid: Grid, out: Path) -> None:
     """ValueError where a member was trained on alone (``train --resume`` on its directory):
     it has more than one checkpoint past the last iteration every member has, where a sweep
     killed while saving leaves at most one. Resuming the sweep would throw that work away."""
-    run_dirs, saved = saved_steps(base, grid, out)
+    run_dirs = member_dirs(grid.members(base), out)
+    saved = saved_steps(run_dirs)
     if not all(saved):
         return
     common = min(steps[-1] for steps in saved)
@@ -143,7 +147,8 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """The members at the last iteration every one of them has a checkpoint of."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs, saved = saved_steps(base, grid, out)
+    run_dirs = member_dirs(configs, out)
+    saved = saved_steps(run_dirs)
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
     common = min(steps[-1] for steps in saved)
