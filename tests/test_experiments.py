@@ -4,9 +4,11 @@ kept and how ``meta.json`` adds up over calls. No training, no compilation."""
 import argparse
 import importlib.metadata
 import json
+import shutil
 import sys
 from pathlib import Path
 
+import jax
 import numpy as np
 import pytest
 
@@ -22,6 +24,7 @@ import goal_bearing  # noqa: E402
 import goal_bound  # noqa: E402
 import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
+import keep_run  # noqa: E402
 import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
 import normalizer_drift  # noqa: E402
@@ -432,6 +435,25 @@ def test_training_the_ll_under_a_rule_starts_from_the_checkpoint_with_only_the_l
     assert 0 < only_ll.sum() < only_ll.size
     resumed = ll_under_rule.first_state(trainer, "ignored", resume_from=runs["maze"])
     assert int(resumed.iteration) == 2
+
+
+def test_a_kept_run_restores_its_latest_checkpoint_and_leaves_the_older_ones_and_logs(runs,
+                                                                                    tmp_path):
+    from pixels2legs.learn import checkpoints
+    source = tmp_path / "source"
+    shutil.copytree(runs["maze"], source)
+    assert (source / "checkpoints" / "1").is_dir()  # the fixture saved every iteration
+    (source / "tb").mkdir(exist_ok=True)
+    dest = tmp_path / "kept"
+    (dest / "checkpoints" / "0").mkdir(parents=True)  # an older copy's checkpoint goes
+    kept = keep_run.keep(source, dest)
+    assert kept == [dest / "checkpoints" / "2"]
+    assert not (dest / "tb").exists() and not list(dest.glob("*.png"))
+    assert (dest / checkpoints.CONFIG_FILE).is_file() and (dest / "progress.csv").is_file()
+    saved, original = checkpoints.restore(dest), checkpoints.restore(runs["maze"])
+    assert int(saved["iteration"]) == 2
+    for kept_leaf, leaf in zip(jax.tree.leaves(saved), jax.tree.leaves(original)):
+        np.testing.assert_array_equal(np.asarray(kept_leaf), np.asarray(leaf))
 
 
 def test_the_signal_share_is_the_directions_own_variance_against_the_worlds():

@@ -3,8 +3,13 @@
 # fresh worlds within SCORE_S seconds (default 60) each: among each of PILLARS (maze tasks), or
 # where PILLARS is unset, on the run's own worlds. Evaluate writes each scoring into the run;
 # it is copied to $OUT. env: RUN (required; carry it in experiments/work/), MINUTES, TRAIN_S,
-# SCORE_S, EPISODES, PILLARS, LOG (the training log's name in $OUT, default resume)
+# SCORE_S, EPISODES, PILLARS, LOG (the training log's name in $OUT, default resume), FROM (the
+# run's committed copy, `experiments/keep_run.py`'s DEST: copied to RUN where RUN is missing, as
+# in a new checkout)
 source experiments/gpu/common.sh
+if [ -n "$FROM" ] && [ ! -d "$RUN" ]; then
+  mkdir -p "$(dirname "$RUN")" && cp -r "$FROM" "$RUN" && echo "resuming $RUN from $FROM"
+fi
 [ -d "${RUN:?set RUN to a run directory}" ] || { echo "no run directory $RUN" >&2; exit 1; }
 timeout ${TRAIN_S:-420} python3 -m pixels2legs.train --resume "$RUN" --iterations 2000 \
   --minutes ${MINUTES:-6} 2>&1 | quiet | tee "$OUT/${LOG:-resume}.log" | tail -5
