@@ -191,6 +191,22 @@ class Experiment:
                             self.results / f"{file}-{slug(label)}-{table}")
         return {label: summary(run_dirs) for label, run_dirs in groups.items()}
 
+    def compare_members(self, file: str, options: list[str], field: tuple[str, ...],
+                        labels: dict, title: str) -> dict:
+        """Every setting of ``labels`` (a value of the member configs' ``field``: its label) as
+        members of one sweep, three seeds each, trained as one program (``options`` make the
+        grid, e.g. ``--latent-active 1 2 4 8``); curves and summaries as ``compare``'s, and
+        the sweep's evaluations as ``file``-results.csv and -untrained.csv."""
+        with self.entry(file):
+            run_dirs = self.seeds(file, options)
+        groups = {label: [d for d in run_dirs
+                          if _field(checkpoints.load_config_dict(d), field) == value]
+                  for value, label in labels.items()}
+        self.curves(file, groups, title)
+        for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
+            shutil.copy(run_dirs[0].parent.parent / table, self.results / f"{file}-{table}")
+        return {label: summary(dirs) for label, dirs in groups.items()}
+
     def curves(self, file: str, groups: dict[str, list[Path]], title: str,
                x: str = "episodes") -> None:
         """``file``.png (mean and min-max band over seeds) and ``file``.csv (every run's rows)."""
@@ -304,6 +320,12 @@ def write_run_rows(writer, label: str, run_dir: Path) -> None:
         writer.writerow([label, config["seed"], row["iteration"],
                          int(row["iteration"]) * per_iteration, row["env_steps"],
                          row["mean_return"], row["max_return"], row["mean_length"]])
+
+
+def _field(tree: dict, path: tuple[str, ...]):
+    for key in path:
+        tree = tree[key]
+    return tree
 
 
 def slug(label: str) -> str:

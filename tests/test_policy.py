@@ -96,3 +96,38 @@ def test_a_policy_and_camera_of_different_resolutions_are_refused():
     big = policy.Policy(policy.PolicyConfig("hrl-big"), 0)
     with pytest.raises(ValueError, match="needs a 32x32 image"):
         rollout.Hierarchy(task, big, rollout.Schedule())
+
+
+@pytest.mark.parametrize("kind, head_inputs", [("hrl", 10 + 4), ("hrl-big", 32 + 4)])
+def test_a_policy_of_fewer_active_latent_dims_holds_the_rest_and_its_ll_ignores_them(
+        kind, head_inputs):
+    config = policy.PolicyConfig(kind, 4, latent_active=1)
+    pol = policy.Policy(config, 4)
+    params = pol.init(jax.random.key(0))
+    params["low"]["kernel"] = jax.random.normal(jax.random.key(1), params["low"]["kernel"].shape)
+    held = policy.held(params, config)
+    assert policy.count(jax.tree.leaves(held)) == policy.count(params)
+    held_count = sum(int(x.sum()) for x in jax.tree.leaves(held))
+    assert held_count == 3 * (head_inputs + 1) + 3 * policy.LL_OUTPUTS
+    params = jax.tree.map(lambda x, h: jnp.where(h, 0.0, x), params, held)
+    image = jnp.full((config.resolution,) * 2, 0.4)
+    out = pol.high(params, image, jnp.ones(4))
+    assert out.command[0] != 0 and np.all(np.asarray(out.command[1:]) == 0)
+    other = out.command.at[1:].set(jnp.array([0.5, -0.5, 0.9]))
+    np.testing.assert_array_equal(pol.low(params, out.command, jnp.ones(18)),
+                                  pol.low(params, other, jnp.ones(18)))
+    assert not np.array_equal(pol.low(params, out.command, jnp.ones(18)),
+                              pol.low(params, -out.command, jnp.ones(18)))
+    for everything in (None, 4):  # every dimension active: nothing held
+        whole = policy.held(params, policy.PolicyConfig(kind, 4, latent_active=everything))
+        assert not any(bool(x.any()) for x in jax.tree.leaves(whole))
+
+
+@pytest.mark.parametrize("settings, message", [
+    (dict(latent_dim=2, latent_active=3), "--latent-active 3 must be from 1 to the latent"),
+    (dict(latent_dim=2, latent_active=0), "--latent-active 0 must be from 1"),
+    (dict(kind="cnn", latent_active=1), "the cnn policy has none")])
+def test_bad_active_latent_dims_are_one_line(settings, message):
+    with pytest.raises(ValueError, match=message) as info:
+        policy.PolicyConfig(**settings)
+    assert "\n" not in str(info.value)

@@ -153,6 +153,36 @@ def test_a_resume_refuses_a_member_trained_on_alone_and_keeps_its_checkpoints(sw
     assert checkpoints.manager(ahead).all_steps()[-1] == 4
 
 
+def test_policies_of_several_latent_dims_train_as_members_of_one_program(tmp_path):
+    """``--latent-active 1 2`` at ``--latent-dim 2``: the 1-D member's second command
+    dimension stays at zero through training and resume; the 2-D member trains it."""
+    out = tmp_path / "latent"
+    sweep.main(["--task", "cliff", *TINY, "--seeds", "0", "--latent-dim", "2",
+                "--latent-active", "1", "2", "--eval-episodes", "2", "--quiet", "--out", str(out)])
+    one, two = (out / members.MEMBERS_DIR / f"seed0-step0.02-noise0.02-latent{n}" for n in (1, 2))
+    assert TrainConfig.from_dict(checkpoints.load_config_dict(one)).policy.latent_active == 1
+
+    def command_weights(run_dir, iteration=None):
+        saved = checkpoints.restore(run_dir, iteration)
+        head = saved["params"]["high"]["Dense_0"]
+        return (np.asarray(head["kernel"])[:, 2], float(head["bias"][2]),
+                np.asarray(saved["params"]["low"]["kernel"])[1], np.asarray(saved["trainable"]))
+
+    kernel, bias, ll_row, trainable = command_weights(one)
+    assert not kernel.any() and bias == 0 and not ll_row.any()
+    assert 0 < trainable.sum() < trainable.size
+    assert not np.array_equal(theta(one, 0), theta(one, 2))  # the rest trained
+    kernel, _, _, trainable = command_weights(two)
+    assert kernel.any() and trainable.all()
+    assert not np.array_equal(command_weights(two, 0)[2], command_weights(two, 2)[2])
+    results = (out / "results.md").read_text()
+    assert "| latent dims |" in results and "| 0.02 | 0.02 | 1 | 1 |" in results
+    sweep.main(["--resume", str(out), "--iterations", "3", "--quiet"])
+    kernel, bias, ll_row, _ = command_weights(one)
+    assert checkpoints.manager(one).latest_step() == 3
+    assert not kernel.any() and bias == 0 and not ll_row.any()
+
+
 def test_search_runs_trials_and_keeps_the_best(tmp_path):
     """The GP proposes within a space of one shape, so every trial reuses the sweep program."""
     out = sweep_cli(tmp_path / "search", "--search", "2", "--directions-range", "2", "2",

@@ -5,15 +5,15 @@
     python -m pixels2legs.sweep --task goal --search 8 --directions-range 64 1024 --out sweeps/g
     python -m pixels2legs.sweep --resume sweeps/cliff
 
-A sweep trains every combination of ``--seeds``, ``--step-size`` and ``--noise`` (its
-*members*) together: the members' ARS states are stacked and one jitted, vmapped ARS iteration
-advances them all, so M members cost one compilation and give the accelerator M times the work
-of one run. Each member is an ordinary run directory under ``OUT/members/`` (its own
-config.json, progress.csv, TensorBoard scalars and checkpoints), so ``evaluate``, ``render`` and
-``train --resume`` work on it like on any run; members that share a seed start from the same
-policy and see the same worlds. A member trained on alone that way leaves the sweep: the
-sweep's ``--resume`` then refuses, since it would take every member back to their common
-iteration.
+A sweep trains every combination of ``--seeds``, ``--step-size``, ``--noise`` and
+``--latent-active`` (its *members*) together: the members' ARS states are stacked and one
+jitted, vmapped ARS iteration advances them all, so M members cost one compilation and give the
+accelerator M times the work of one run. Each member is an ordinary run directory under
+``OUT/members/`` (its own config.json, progress.csv, TensorBoard scalars and checkpoints), so
+``evaluate``, ``render`` and ``train --resume`` work on it like on any run; members that share a
+seed start from the same policy and see the same worlds. A member trained on alone that way
+leaves the sweep: the sweep's ``--resume`` then refuses, since it would take every member back
+to their common iteration.
 
 After the last iteration every member's unperturbed policy, and every seed's starting policy
 (the untrained baseline), is evaluated on the same ``--eval-episodes`` fresh worlds. The sweep
@@ -73,13 +73,17 @@ class Plan:
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m pixels2legs.sweep", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    options.add_config_options(parser, leave_out={"seed", "step_size", "noise"})
+    options.add_config_options(parser, leave_out={"seed", "step_size", "noise", "latent_active"})
     parser.add_argument("--seeds", type=int, nargs="+", default=list(Grid.seeds))
     parser.add_argument("--step-size", dest="step_sizes", nargs="+", default=None,
                         metavar="ALPHA", help="ARS step sizes, or LOW:HIGH:N for N geometric "
                                               "steps (default: the config's)")
     parser.add_argument("--noise", dest="noises", nargs="+", default=None, metavar="NU",
                         help="ARS noises, or LOW:HIGH:N (default: the config's)")
+    parser.add_argument("--latent-active", type=int, nargs="+", default=None, metavar="N",
+                        help="numbers of command dimensions trained, the rest held at zero "
+                             "(each at most --latent-dim): policies of several latent "
+                             "dimensions as members of one program")
     parser.add_argument("--eval-episodes", type=int, default=64,
                         help="fresh worlds each member is scored on")
     parser.add_argument("--search", type=int, default=0, metavar="TRIALS",
@@ -117,10 +121,12 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 step_sizes=parse_values(args.step_sizes, float) if args.step_sizes
                 else (getattr(args, "step_size", a.step_size),),
                 noises=parse_values(args.noises, float) if args.noises
-                else (getattr(args, "noise", a.noise),))
+                else (getattr(args, "noise", a.noise),),
+                latent_active=tuple(args.latent_active or (None,)))
     base = options.config_from_args(argparse.Namespace(**{
         **vars(args), "seed": grid.seeds[0], "step_size": grid.step_sizes[0],
-        "noise": grid.noises[0]}))
+        "noise": grid.noises[0], "latent_active": grid.latent_active[0]}))
+    grid.members(base)  # refuses an active dimension the base's policy cannot take
     space = None
     if args.search:
         d = search.SearchSpace()
@@ -179,8 +185,10 @@ def main(argv=None) -> None:
     if best is None:
         print(f"out of time; continue with: python -m pixels2legs.sweep --resume {plan.out}")
         return
+    active = best.policy.latent_active
     print(f"best: step size {best.ars.step_size:g}, noise {best.ars.noise:g}, "
-          f"{best.ars.directions} directions, top {best.ars.top}; train it with: "
+          + ("" if active is None else f"{active} of {best.policy.latent_dim} latent dims, ")
+          + f"{best.ars.directions} directions, top {best.ars.top}; train it with: "
           f"python -m pixels2legs.train --config {plan.out / BEST_FILE}")
 
 

@@ -4,6 +4,7 @@ config.json), so the same curves serve sweeps, experiments and notebooks."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -50,19 +51,22 @@ def seed_band(axis, run_dirs: list[Path], label: str, x: str = "episodes",
 
 
 def draw_sweep(path: Path, rows: list[dict], run_dirs: list[Path], title: str) -> None:
-    """Learning curves per (step size, noise) over seeds, and the evaluation return grid."""
+    """Learning curves per setting over seeds, and the evaluation return grid: step size
+    (and, where the sweep has that axis, active command dimensions) against noise."""
     dirs = dict(zip([r["member"] for r in rows], run_dirs))
-    steps = sorted({r["step_size"] for r in rows})
+    lines = sorted({(r["step_size"], r.get("latent_active") or 0) for r in rows})
     noises = sorted({r["noise"] for r in rows})
     fig = Figure(figsize=(12, 4.8), constrained_layout=True)
     left, right = fig.subplots(1, 2)
-    score = np.full((len(steps), len(noises)), np.nan)
-    for i, step_size in enumerate(steps):
-        for j, noise in enumerate(noises):
-            group = [r for r in rows if (r["step_size"], r["noise"]) == (step_size, noise)]
-            seed_band(left, [dirs[r["member"]] for r in group],
-                      f"step {step_size:g}, noise {noise:g}", x="iteration")
-            score[i, j] = np.mean([r["mean_return"] for r in group])
+    score = np.full((len(lines), len(noises)), np.nan)
+    for (i, (step_size, active)), (j, noise) in itertools.product(enumerate(lines),
+                                                                  enumerate(noises)):
+        group = [r for r in rows if (r["step_size"], r.get("latent_active") or 0, r["noise"])
+                 == (step_size, active, noise)]
+        latent = f", {active}-D latent" if active else ""
+        seed_band(left, [dirs[r["member"]] for r in group],
+                  f"step {step_size:g}, noise {noise:g}{latent}", x="iteration")
+        score[i, j] = np.mean([r["mean_return"] for r in group])
     left.set_title("training return of the perturbed population")
     left.legend(fontsize=7)
     image = right.imshow(score, origin="lower", cmap="viridis", aspect="auto")
@@ -71,7 +75,8 @@ def draw_sweep(path: Path, rows: list[dict], run_dirs: list[Path], title: str) -
         right.text(j, i, f"{value:.2f}", ha="center", va="center",
                    color="black" if value > middle else "white")
     right.set_xticks(range(len(noises)), [f"{n:g}" for n in noises])
-    right.set_yticks(range(len(steps)), [f"{s:g}" for s in steps])
+    right.set_yticks(range(len(lines)), [f"{s:g}" + (f" ({a}-D)" if a else "")
+                                         for s, a in lines])
     right.set_xlabel("noise (nu)")
     right.set_ylabel("step size (alpha)")
     right.set_title("evaluation return, mean over seeds")

@@ -1,6 +1,7 @@
 """Many training runs as one program: the members of a sweep, stacked and vmapped.
 
-A sweep's members are every combination of a ``Grid``'s seeds, step sizes and noises. Their ARS
+A sweep's members are every combination of a ``Grid``'s seeds, step sizes, noises and active
+command dimensions (``--latent-active``: N-D policies that share one program's shapes). Their ARS
 states are stacked along a leading axis and one jitted, vmapped ARS iteration
 (``Trainer.step`` with each member's ``ars.Rates``) advances them all: M members cost one
 compilation and give the accelerator M times the work of one run. Each member is an ordinary run
@@ -37,15 +38,17 @@ MEMBERS_DIR = "members"
 
 @dataclasses.dataclass(frozen=True)
 class Grid:
-    """The values a sweep combines: every seed with every step size and every noise."""
+    """The values a sweep combines: every seed with every step size, every noise and every
+    number of active command dimensions (None: the base config's)."""
 
     seeds: tuple[int, ...] = (0, 1, 2)
     step_sizes: tuple[float, ...] = (0.02,)
     noises: tuple[float, ...] = (0.02,)
+    latent_active: tuple[int | None, ...] = (None,)
 
     def __post_init__(self):
         for name, values in (("--seeds", self.seeds), ("--step-size", self.step_sizes),
-                             ("--noise", self.noises)):
+                             ("--noise", self.noises), ("--latent-active", self.latent_active)):
             if not values:
                 raise ValueError(f"empty sweep range: {name} gives no value")
             if len(set(values)) != len(values):
@@ -57,14 +60,18 @@ class Grid:
                 raise ValueError(f"step size and noise {value} must be positive and finite")
 
     @property
-    def settings(self) -> list[tuple[float, float]]:
-        """(step size, noise) pairs; each is trained once per seed."""
-        return list(itertools.product(self.step_sizes, self.noises))
+    def settings(self) -> list[tuple[float, float, int | None]]:
+        """(step size, noise, active command dimensions); each is trained once per seed."""
+        return list(itertools.product(self.step_sizes, self.noises, self.latent_active))
 
     def members(self, base: TrainConfig) -> list[TrainConfig]:
-        return [dataclasses.replace(base, seed=seed, ars=dataclasses.replace(
-                    base.ars, step_size=step_size, noise=noise))
-                for (step_size, noise), seed in itertools.product(self.settings, self.seeds)]
+        return [dataclasses.replace(
+                    base, seed=seed,
+                    ars=dataclasses.replace(base.ars, step_size=step_size, noise=noise),
+                    policy=base.policy if active is None else dataclasses.replace(
+                        base.policy, latent_active=active))
+                for (step_size, noise, active), seed in itertools.product(self.settings,
+                                                                          self.seeds)]
 
 
 def parse_values(texts: list[str], kind: type) -> tuple:
@@ -84,7 +91,20 @@ def parse_values(texts: list[str], kind: type) -> tuple:
 
 
 def member_name(config: TrainConfig) -> str:
-    return f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
+    active = config.policy.latent_active
+    return (f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
+            + ("" if active is None else f"-latent{active}"))
+
+
+def setting_of(row: dict) -> tuple:
+    """A member row's setting: (step size, noise, active command dimensions or None)."""
+    return row["step_size"], row["noise"], row.get("latent_active")
+
+
+def setting_label(setting: tuple) -> str:
+    step_size, noise, active = setting
+    return (f"step {step_size:g}, noise {noise:g}"
+            + ("" if active is None else f", {active}-D latent"))
 
 
 def member_dirs(configs: list[TrainConfig], out: Path) -> list[Path]:
@@ -277,6 +297,7 @@ def member_rows(members: Members, summaries: list[dict]) -> list[dict]:
         trained = progress.read_rows(run_dir / progress.CSV_FILE)
         rows.append({"member": run_dir.name, "seed": config.seed,
                      "step_size": config.ars.step_size, "noise": config.ars.noise,
+                     "latent_active": config.policy.latent_active,
                      "directions": config.ars.directions, "top": config.ars.top,
                      "iterations": int(members.states.iteration[0]),
                      "train_return": float(trained[-1]["mean_return"]) if trained else math.nan,
@@ -284,10 +305,10 @@ def member_rows(members: Members, summaries: list[dict]) -> list[dict]:
     return rows
 
 
-def by_setting(rows: list[dict]) -> dict[tuple[float, float], list[dict]]:
-    settings: dict[tuple[float, float], list[dict]] = {}
+def by_setting(rows: list[dict]) -> dict[tuple, list[dict]]:
+    settings: dict[tuple, list[dict]] = {}
     for row in rows:
-        settings.setdefault((row["step_size"], row["noise"]), []).append(row)
+        settings.setdefault(setting_of(row), []).append(row)
     return settings
 
 
@@ -295,9 +316,10 @@ def best_setting(rows: list[dict], configs: list[TrainConfig]) -> tuple[TrainCon
     """The first member's config of the setting with the best mean evaluation return."""
     scores = {key: float(np.mean([r["mean_return"] for r in group]))
               for key, group in by_setting(rows).items()}
-    step_size, noise = max(scores, key=scores.get)
-    best = next(c for c in configs if (c.ars.step_size, c.ars.noise) == (step_size, noise))
-    return best, scores[(step_size, noise)]
+    setting = max(scores, key=scores.get)
+    best = next(c for c in configs if (c.ars.step_size, c.ars.noise, c.policy.latent_active)
+                == setting)
+    return best, scores[setting]
 
 
 def run_sweep(base: TrainConfig, grid: Grid, out: Path, eval_episodes: int,
@@ -338,20 +360,26 @@ def write_results(out: Path, rows: list[dict], members: Members,
 
 def results_table(rows: list[dict], untrained: dict[int, dict] | None = None) -> str:
     """One row per setting, best first: evaluation return and success over seeds; then the
-    seeds' starting policies on the same worlds, where given."""
-    lines = ["| step size | noise | seeds | eval return (mean +- std over seeds) | "
-             "success rate | training return |", "| --- | --- | --- | --- | --- | --- |"]
+    seeds' starting policies on the same worlds, where given. A column of active command
+    dimensions where the sweep has that axis."""
+    latent = any(r.get("latent_active") is not None for r in rows)
+    extra = ("| latent dims " if latent else "", "| --- " if latent else "")
+    lines = [f"| step size | noise {extra[0]}| seeds | eval return (mean +- std over seeds) | "
+             "success rate | training return |",
+             f"| --- | --- {extra[1]}| --- | --- | --- | --- |"]
     groups = sorted(by_setting(rows).items(),
                     key=lambda kv: -np.mean([r["mean_return"] for r in kv[1]]))
-    for (step_size, noise), group in groups:
+    for (step_size, noise, active), group in groups:
         returns = [r["mean_return"] for r in group]
-        lines.append(f"| {step_size:g} | {noise:g} | {len(group)} | {np.mean(returns):.3f} +- "
-                     f"{np.std(returns):.3f} | {np.mean([r['success_rate'] for r in group]):.2f}"
-                     f" | {np.mean([r['train_return'] for r in group]):.3f} |")
+        column = f"| {active or 'all'} " if latent else ""
+        lines.append(f"| {step_size:g} | {noise:g} {column}| {len(group)} | "
+                     f"{np.mean(returns):.3f} +- {np.std(returns):.3f} | "
+                     f"{np.mean([r['success_rate'] for r in group]):.2f} | "
+                     f"{np.mean([r['train_return'] for r in group]):.3f} |")
     if untrained:
         returns = [s["mean_return"] for s in untrained.values()]
-        lines.append(f"| untrained | - | {len(returns)} | {np.mean(returns):.3f} +- "
-                     f"{np.std(returns):.3f} | "
+        lines.append(f"| untrained | - {'| - ' if latent else ''}| {len(returns)} | "
+                     f"{np.mean(returns):.3f} +- {np.std(returns):.3f} | "
                      f"{np.mean([s['success_rate'] for s in untrained.values()]):.2f} | - |")
     return "\n".join(lines)
 

@@ -50,6 +50,10 @@ def flags() -> list[Flag]:
         F("--hl-grid", ("schedule", "grid"),
           dict(type=int, help="LL steps between HL passes of the variable period")),
         F("--latent-dim", ("policy", "latent_dim"), dict(type=int, help="1, 2, 4, 8")),
+        F("--latent-active", ("policy", "latent_active"),
+          dict(type=int, metavar="N", help="train only the first N command dimensions, the "
+               "rest held at zero: an N-D policy in --latent-dim's shapes, so that a sweep "
+               "trains several N in one program"), optional=True),
         F("--ll-command-init", ("policy", "ll_command_init"),
           dict(type=float, metavar="STD", help="start the LL's weights on the command at this "
                                                "std (default 0: zero, as the paper)")),

@@ -24,6 +24,11 @@ starts from flax's default initialization (a zero CNN would pass ARS no signal).
 the HL's command changes nothing at first, so a perturbation of the HL moves the return only
 together with one of the LL; ``ll_command_init`` (an option, not the paper's) starts the LL's
 weights on the command at small random values instead.
+
+``latent_active`` (an option) trains only the first N of ``latent_dim`` command dimensions: the
+HL's outputs for the rest and the LL's weights on them start at zero and are held there
+(``held``), so the policy is an N-D one. Policies of every N then share one program's
+shapes, and ``sweep --latent-active 1 2 4 8`` trains them as members of one program.
 """
 
 from __future__ import annotations
@@ -52,6 +57,7 @@ class PolicyConfig:
     latent_dim: int = 2
     ll_command_init: float = 0.0  # std of the LL's first weights on the command (0: all zero)
     tg_turn: bool = False  # an LL output for the TG's turning swing (not the paper's)
+    latent_active: int | None = None  # command dimensions trained (None: all latent_dim)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -65,6 +71,12 @@ class PolicyConfig:
         if self.ll_command_init and not self.hierarchical:
             raise ValueError("--ll-command-init sets a hierarchical LL's weights; the cnn "
                              "policy has no command pathway")
+        if self.latent_active is not None and not 1 <= self.latent_active <= self.latent_dim:
+            raise ValueError(f"--latent-active {self.latent_active} must be from 1 to the "
+                             f"latent dimension {self.latent_dim} (raise --latent-dim)")
+        if self.latent_active is not None and not self.hierarchical:
+            raise ValueError("--latent-active sets a hierarchical policy's command; the cnn "
+                             "policy has none")
 
     @property
     def ll_outputs(self) -> int:
@@ -185,6 +197,21 @@ class Policy:
         (4 with ``tg_turn``)."""
         x = jnp.concatenate([command, ll_obs])
         return jnp.clip(self.low_net.apply({"params": params["low"]}, x), -1.0, 1.0)
+
+
+def held(params, config: PolicyConfig) -> dict:
+    """A pytree of bools shaped like ``params``: True on the weights held at zero, those of the
+    command dimensions past ``config.latent_active`` (all False without it). ``config`` is a
+    run's own: the members of a sweep share one policy's shapes but not their active ones."""
+    mask = jax.tree.map(lambda x: jnp.zeros(x.shape, bool), params)
+    active = config.latent_active
+    if active is None or active == config.latent_dim:
+        return mask
+    head = mask["high"]["Dense_0"]  # HL outputs: the duration, then the command
+    mask["high"]["Dense_0"] = {"kernel": head["kernel"].at[:, 1 + active:].set(True),
+                               "bias": head["bias"].at[1 + active:].set(True)}
+    mask["low"]["kernel"] = mask["low"]["kernel"].at[active:config.latent_dim].set(True)
+    return mask  # (the LL's inputs: the command first)
 
 
 def count(tree) -> int:

@@ -79,7 +79,8 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
     ``--hl-start free-space``, an HL cloned from the free-space rule, whose report goes to
     ``run_dir/hl_start.json``)."""
     if config.ll_from is None:
-        return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale)
+        return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
+                                     policy_config=config.policy)
     state = transfer_state(config, trainer)
     if config.hl_start == "free-space":
         saved = saved_start(run_dir, state) if run_dir is not None else None
@@ -140,12 +141,18 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
         raise checkpoints.CheckpointError(
             f"--ll-from {config.ll_from} has latent dimension {source.policy.latent_dim}; "
             f"this run uses {config.policy.latent_dim} (set --latent-dim to match)")
+    if source.policy.latent_active != config.policy.latent_active:
+        raise checkpoints.CheckpointError(
+            f"--ll-from {config.ll_from} trains {source.policy.latent_active or 'all'} command "
+            f"dimensions; this run {config.policy.latent_active or 'all'} (set --latent-active "
+            "to match)")
     low = with_turn_output(low, source.policy, config.policy, config.ll_from)
     checkpoints.check_params(low, trainer.template["low"], f"--ll-from {config.ll_from}")
     return trainer.initial_state(config.seed, ll_params=low,
                                  freeze_ll=not config.finetune_ll, ll_stats=stats,
                                  ll_noise_scale=config.ll_noise_scale,
-                                 keep_ll_stats=config.keep_ll_stats)
+                                 keep_ll_stats=config.keep_ll_stats,
+                                 policy_config=config.policy)
 
 
 def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.PolicyConfig,

@@ -117,6 +117,9 @@ class TrainConfig:
         if self.policy.latent_dim < 2:
             raise ValueError(f"--hl-start {self.hl_start} steers in a latent of at least 2 "
                              f"dimensions; this run has {self.policy.latent_dim}")
+        if self.policy.latent_active is not None:
+            raise ValueError(f"--hl-start {self.hl_start} fits every command dimension; leave "
+                             "out --latent-active (use --latent-dim)")
 
     # the parts of a config that shape the compiled program
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
@@ -245,15 +248,19 @@ class Trainer:
 
     def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
                       ll_stats: ars.RunningStats | None = None,
-                      ll_noise_scale: float = 1.0, keep_ll_stats: bool = False
-                      ) -> ars.ARSState:
+                      ll_noise_scale: float = 1.0, keep_ll_stats: bool = False,
+                      policy_config: policy.PolicyConfig | None = None) -> ars.ARSState:
         """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``), whose
         directions are ``ll_noise_scale`` times the HL's; ``ll_stats`` become the LL's input
-        statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``."""
+        statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``. The
+        weights ``policy_config`` holds at zero (``policy.held``; default: this trainer's
+        config's) start and stay there."""
         params = self.policy.init(jax.random.key(seed))
         if ll_params is not None:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
-        trainable = self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0
+        held = self.ravel(policy.held(params, policy_config or self.config.policy))
+        params = self.unravel(jnp.where(held, 0.0, self.ravel(params)))
+        trainable = (self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0) & ~held
         scale = self.per_level(params, 1.0, ll_noise_scale)
         horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
         state = self.strategy.init(self.ravel(params),
