@@ -153,14 +153,18 @@ def test_a_resume_refuses_a_member_trained_on_alone_and_keeps_its_checkpoints(sw
     assert checkpoints.manager(ahead).all_steps()[-1] == 4
 
 
-def test_policies_of_several_latent_dims_train_as_members_of_one_program(tmp_path):
-    """``--latent-active 1 2`` at ``--latent-dim 2``: the 1-D member's second command
-    dimension stays at zero through training and resume; the 2-D member trains it."""
+def test_policies_of_several_latent_dims_train_as_members_of_one_program(swept, tmp_path):
+    """``--latent-active 1 2`` at ``--latent-dim 2``: the 1-D members' second command
+    dimension stays at zero through training and resume; the 2-D members train it. The active
+    dimensions do not shape the program: these 4 members run the fixture's (no compilation)."""
     out = tmp_path / "latent"
-    sweep.main(["--task", "cliff", *TINY, "--seeds", "0", "--latent-dim", "2",
+    sweep.main(["--task", "cliff", *TINY, "--seeds", "0", "1", "--latent-dim", "2",
                 "--latent-active", "1", "2", "--eval-episodes", "2", "--quiet", "--out", str(out)])
     one, two = (out / members.MEMBERS_DIR / f"seed0-step0.02-noise0.02-latent{n}" for n in (1, 2))
-    assert TrainConfig.from_dict(checkpoints.load_config_dict(one)).policy.latent_active == 1
+    config = TrainConfig.from_dict(checkpoints.load_config_dict(one))
+    assert config.policy.latent_active == 1
+    fixture = TrainConfig.from_dict(checkpoints.load_config_dict(member_dir(swept, 0, 0.02)))
+    assert trainer_for(config) is trainer_for(fixture)  # one program for both sweeps
 
     def command_weights(run_dir, iteration=None):
         saved = checkpoints.restore(run_dir, iteration)
@@ -176,7 +180,7 @@ def test_policies_of_several_latent_dims_train_as_members_of_one_program(tmp_pat
     assert kernel.any() and trainable.all()
     assert not np.array_equal(command_weights(two, 0)[2], command_weights(two, 2)[2])
     results = (out / "results.md").read_text()
-    assert "| latent dims |" in results and "| 0.02 | 0.02 | 1 | 1 |" in results
+    assert "| latent dims |" in results and "| 0.02 | 0.02 | 1 | 2 |" in results
     sweep.main(["--resume", str(out), "--iterations", "3", "--quiet"])
     kernel, bias, ll_row, _ = command_weights(one)
     assert checkpoints.manager(one).latest_step() == 3

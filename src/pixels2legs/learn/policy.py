@@ -201,8 +201,7 @@ class Policy:
 
 def held(params, config: PolicyConfig) -> dict:
     """A pytree of bools shaped like ``params``: True on the weights held at zero, those of the
-    command dimensions past ``config.latent_active`` (all False without it). ``config`` is a
-    run's own: the members of a sweep share one policy's shapes but not their active ones."""
+    command dimensions past ``config.latent_active`` (all False without it)."""
     mask = jax.tree.map(lambda x: jnp.zeros(x.shape, bool), params)
     active = config.latent_active
     if active is None or active == config.latent_dim:

@@ -80,7 +80,7 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
     ``run_dir/hl_start.json``)."""
     if config.ll_from is None:
         return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
-                                     policy_config=config.policy)
+                                     latent_active=config.policy.latent_active)
     state = transfer_state(config, trainer)
     if config.hl_start == "free-space":
         saved = saved_start(run_dir, state) if run_dir is not None else None
@@ -152,7 +152,7 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
                                  freeze_ll=not config.finetune_ll, ll_stats=stats,
                                  ll_noise_scale=config.ll_noise_scale,
                                  keep_ll_stats=config.keep_ll_stats,
-                                 policy_config=config.policy)
+                                 latent_active=config.policy.latent_active)
 
 
 def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.PolicyConfig,

@@ -127,8 +127,11 @@ class TrainConfig:
 
     @property
     def program(self) -> tuple:
-        """The parts of the config that shape the compiled program."""
-        return tuple(getattr(self, name) for name in self.PROGRAM_FIELDS)
+        """The parts of the config that shape the compiled program (the policy's active
+        latent dimensions do not: like the seed, they only set the starting state)."""
+        parts = {name: getattr(self, name) for name in self.PROGRAM_FIELDS}
+        parts["policy"] = dataclasses.replace(self.policy, latent_active=None)
+        return tuple(parts.values())
 
     @property
     def program_config(self) -> TrainConfig:
@@ -249,16 +252,17 @@ class Trainer:
     def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
                       ll_stats: ars.RunningStats | None = None,
                       ll_noise_scale: float = 1.0, keep_ll_stats: bool = False,
-                      policy_config: policy.PolicyConfig | None = None) -> ars.ARSState:
+                      latent_active: int | None = None) -> ars.ARSState:
         """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``), whose
         directions are ``ll_noise_scale`` times the HL's; ``ll_stats`` become the LL's input
-        statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``. The
-        weights ``policy_config`` holds at zero (``policy.held``; default: this trainer's
-        config's) start and stay there."""
+        statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``. With
+        ``latent_active`` (a run's ``--latent-active``) the weights of the other command
+        dimensions start and stay at zero (``policy.held``)."""
         params = self.policy.init(jax.random.key(seed))
         if ll_params is not None:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
-        held = self.ravel(policy.held(params, policy_config or self.config.policy))
+        held = self.ravel(policy.held(params, dataclasses.replace(
+            self.config.policy, latent_active=latent_active)))
         params = self.unravel(jnp.where(held, 0.0, self.ravel(params)))
         trainable = (self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0) & ~held
         scale = self.per_level(params, 1.0, ll_noise_scale)
