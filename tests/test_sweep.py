@@ -187,6 +187,18 @@ def test_policies_of_several_latent_dims_train_as_members_of_one_program(swept, 
     assert not kernel.any() and bias == 0 and not ll_row.any()
 
 
+def test_a_config_files_active_latent_dims_are_the_grids_default(tmp_path):
+    config = tmp_path / "best.json"
+    config.write_text(json.dumps({"task": "cliff", "policy": {"latent_dim": 4,
+                                                              "latent_active": 2}}))
+    common = ["--config", str(config), *TINY, "--seeds", "0"]
+    plan = sweep.plan_from_args(sweep.parse_args([*common, "--out", str(tmp_path / "a")]))
+    assert plan.grid.latent_active == (2,) and plan.base.policy.latent_active == 2
+    plan = sweep.plan_from_args(sweep.parse_args([*common, "--latent-active", "1", "4",
+                                                  "--out", str(tmp_path / "b")]))
+    assert [c.policy.latent_active for c in plan.grid.members(plan.base)] == [1, 4]
+
+
 def test_search_runs_trials_and_keeps_the_best(tmp_path):
     """The GP proposes within a space of one shape, so every trial reuses the sweep program."""
     out = sweep_cli(tmp_path / "search", "--search", "2", "--directions-range", "2", "2",

@@ -80,7 +80,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                                               "steps (default: the config's)")
     parser.add_argument("--noise", dest="noises", nargs="+", default=None, metavar="NU",
                         help="ARS noises, or LOW:HIGH:N (default: the config's)")
-    parser.add_argument("--latent-active", type=int, nargs="+", default=None, metavar="N",
+    parser.add_argument("--latent-active", dest="latent_actives", type=int, nargs="+",
+                        default=None, metavar="N",
                         help="numbers of command dimensions trained, the rest held at zero "
                              "(each at most --latent-dim): policies of several latent "
                              "dimensions as members of one program")
@@ -122,7 +123,8 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 else (getattr(args, "step_size", a.step_size),),
                 noises=parse_values(args.noises, float) if args.noises
                 else (getattr(args, "noise", a.noise),),
-                latent_active=tuple(args.latent_active or (None,)))
+                latent_active=tuple(args.latent_actives) if args.latent_actives
+                else (getattr(args, "latent_active", None),))
     base = options.config_from_args(argparse.Namespace(**{
         **vars(args), "seed": grid.seeds[0], "step_size": grid.step_sizes[0],
         "noise": grid.noises[0], "latent_active": grid.latent_active[0]}))
