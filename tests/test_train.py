@@ -202,6 +202,9 @@ def test_bad_input_gives_one_line_errors_before_compiling(runs, tmp_path):
     assert "latent dimension 2; this run uses 4" in error_of(
         train.main, ["--run-dir", str(tmp_path / "x"), "--latent-dim", "4", "--ll-from",
                      str(runs["cliff"])])
+    assert "trains all command dimensions; this run 1 (set --latent-active" in error_of(
+        train.main, ["--run-dir", str(tmp_path / "z"), "--latent-active", "1", "--ll-from",
+                     str(runs["cliff"])])
     assert "cnn policy has no LL" in error_of(
         train.main, ["--run-dir", str(tmp_path / "y"), "--ll-from", str(runs["goal"])])
     assert "does not exist" in error_of(train.main, ["--resume", str(tmp_path / "missing")])
@@ -369,6 +372,9 @@ INVALID_TRAIN = [
     (["--task", "stairs"], "unknown task 'stairs'; choose one of cliff, maze, goal"),
     (["--policy", "mlp"], "unknown policy 'mlp'"),
     (["--latent-dim", "3"], "latent dimension 3 is not one of 1, 2, 4, 8"),
+    (["--latent-active", "3"], "--latent-active 3 must be from 1 to the latent dimension 2"),
+    (["--task", "maze", "--ll-from", "cliff", "--hl-start", "free-space", "--latent-active", "1"],
+     "--hl-start free-space fits every command dimension"),
     (["--hl-period", "7"], "HL period 7 is not variable or one of 1, 50, 150, 300"),
     (["--policy", "cnn", "--hl-period", "50"], "the flat cnn policy acts every step"),
     (["--hl-grid", "0"], "HL grid 0 must lie in [1, 50]"),

@@ -101,12 +101,6 @@ def setting_of(row: dict) -> tuple:
     return row["step_size"], row["noise"], row.get("latent_active")
 
 
-def setting_label(setting: tuple) -> str:
-    step_size, noise, active = setting
-    return (f"step {step_size:g}, noise {noise:g}"
-            + ("" if active is None else f", {active}-D latent"))
-
-
 def member_dirs(configs: list[TrainConfig], out: Path) -> list[Path]:
     return [out / MEMBERS_DIR / member_name(c) for c in configs]
 
@@ -259,7 +253,8 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
 
 
 def starting_states(members: Members) -> tuple[list[int], ars.ARSState]:
-    """Every seed's starting policy (each member of that seed starts from it), stacked."""
+    """Every seed's starting policy (each member of that seed starts from it; with
+    ``--latent-active``, the first setting's), stacked."""
     first: dict[int, tuple] = {}  # seed: its first member's (config, run directory)
     for config, run_dir in zip(members.configs, members.run_dirs):
         first.setdefault(config.seed, (config, run_dir))
