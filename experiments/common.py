@@ -191,20 +191,23 @@ class Experiment:
                             self.results / f"{file}-{slug(label)}-{table}")
         return {label: summary(run_dirs) for label, run_dirs in groups.items()}
 
-    def compare_members(self, file: str, options: list[str], field: tuple[str, ...],
-                        labels: dict, title: str) -> dict:
-        """Every setting of ``labels`` (a value of the member configs' ``field``: its label) as
-        members of one sweep, three seeds each, trained as one program (``options`` make the
-        grid, e.g. ``--latent-active 1 2 4 8``); curves and summaries as ``compare``'s, and
-        the sweep's evaluations as ``file``-results.csv and -untrained.csv."""
+    def compare_members(self, file: str, options: list[str], variants: dict[str, list[str]],
+                        title: str) -> dict:
+        """Every setting of ``variants`` (label: train flags that keep the program's shapes)
+        as members of one sweep with ``options``, three seeds each, trained as one program
+        (``sweep --variant``); curves and summaries as ``compare``'s, and the sweep's
+        evaluations as ``file``-results.csv and -untrained.csv."""
+        argv = [*options, *(f"--variant={label}={shlex.join(flags)}"
+                            for label, flags in variants.items())]
         with self.entry(file):
-            run_dirs = self.seeds(file, options)
-        groups = {label: [d for d in run_dirs
-                          if _field(checkpoints.load_config_dict(d), field) == value]
-                  for value, label in labels.items()}
+            run_dirs = self.seeds(file, argv)
+        sweep_dir = run_dirs[0].parent.parent
+        rows = progress.read_rows(sweep_dir / members.RESULTS_FILE)
+        groups = {label: [sweep_dir / members.MEMBERS_DIR / r["member"] for r in rows
+                          if r["variant"] == label] for label in variants}
         self.curves(file, groups, title)
         for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
-            shutil.copy(run_dirs[0].parent.parent / table, self.results / f"{file}-{table}")
+            shutil.copy(sweep_dir / table, self.results / f"{file}-{table}")
         return {label: summary(dirs) for label, dirs in groups.items()}
 
     def curves(self, file: str, groups: dict[str, list[Path]], title: str,
@@ -320,12 +323,6 @@ def write_run_rows(writer, label: str, run_dir: Path) -> None:
         writer.writerow([label, config["seed"], row["iteration"],
                          int(row["iteration"]) * per_iteration, row["env_steps"],
                          row["mean_return"], row["max_return"], row["mean_length"]])
-
-
-def _field(tree: dict, path: tuple[str, ...]):
-    for key in path:
-        tree = tree[key]
-    return tree
 
 
 def slug(label: str) -> str:

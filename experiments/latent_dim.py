@@ -2,7 +2,7 @@
 
     python experiments/latent_dim.py [--minutes 15] [--small | --cpu]
 
-On the GPU (and with ``--small``) the four dimensions are members of one sweep program: 8-D
+On the GPU (and with ``--small``) the four dimensions are variants of one sweep program: 8-D
 policies of which the first 1, 2, 4 or 8 command dimensions train (``--latent-active``), the rest
 held at zero. That is the 1-, 2-, 4- or 8-D policy, and all twelve members cost about one
 sweep's iterations. ``--cpu`` keeps the CPU study's four sweeps, one per dimension.
@@ -22,8 +22,8 @@ def main() -> None:
                                          for d in DIMS}, TITLE))
         return
     exp.finish(exp.compare_members(
-        "cliff", ["--task", "cliff", "--latent-dim", DIMS[-1], "--latent-active", *DIMS],
-        ("policy", "latent_active"), {int(d): f"latent dimension {d}" for d in DIMS}, TITLE))
+        "cliff", ["--task", "cliff", "--latent-dim", DIMS[-1]],
+        {f"latent dimension {d}": ["--latent-active", d] for d in DIMS}, TITLE))
 
 
 if __name__ == "__main__":

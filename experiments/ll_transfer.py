@@ -10,6 +10,10 @@ of ``experiments/solve.py`` (goal finding's); run it first. With
 maze.
 
     python experiments/ll_transfer.py [--minutes 15] [--small | --cpu]
+
+On the GPU (and with ``--small``) each task's settings are variants of one sweep program
+(``sweep --variant``): a loaded LL, frozen or fine-tuned, changes the starting state, not the
+program. ``--cpu`` keeps the CPU study's one sweep per setting.
 """
 
 from common import Experiment, parser
@@ -37,11 +41,15 @@ def cpu_cases(exp: Experiment) -> dict[str, dict[str, list[str]]]:
 
 def main() -> None:
     exp = Experiment("ll_transfer", parser(__doc__, cpu_study=True).parse_args())
-    cases = cpu_cases(exp) if exp.profile == "cpu" else paper_cases(exp)
-    exp.finish({task: exp.compare(task, {label: ["--task", task, *options]
-                                         for label, options in settings.items()},
-                                  f"{task}: a transferred LL against learning from scratch")
-                for task, settings in cases.items()})
+    title = "{}: a transferred LL against learning from scratch"
+    if exp.profile == "cpu":
+        exp.finish({task: exp.compare(task, {label: ["--task", task, *options]
+                                             for label, options in settings.items()},
+                                      title.format(task))
+                    for task, settings in cpu_cases(exp).items()})
+        return
+    exp.finish({task: exp.compare_members(task, ["--task", task], settings, title.format(task))
+                for task, settings in paper_cases(exp).items()})
 
 
 if __name__ == "__main__":

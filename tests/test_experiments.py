@@ -146,34 +146,33 @@ def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkey
     assert (experiment.results / "goal-1-variable-variable-results.csv").exists()
 
 
-def test_settings_trained_as_members_of_one_sweep_are_grouped_by_their_config(experiment,
+def test_settings_trained_as_variants_of_one_sweep_are_grouped_by_their_label(experiment,
                                                                               monkeypatch):
     sweep_dir = experiment.work / "cliff"
-    names = [f"seed{s}-latent{d}" for d in (1, 8) for s in (0, 1)]
+    names = {f"seed{s}-{slug}": label for label, slug in (("1-D", "1-D"), ("8 D", "8-D"))
+             for s in (0, 1)}
 
-    def finished_seeds(label, options):  # a finished sweep of 2 settings x 2 seeds, untrained
-        assert label == "cliff" and options == ["--latent-active", "1", "8"]
-        run_dirs = []
-        for name in names:
-            member = sweep_dir / common.members.MEMBERS_DIR / name
-            member.mkdir(parents=True, exist_ok=True)
-            active = int(name.split("latent")[1])
-            (member / "config.json").write_text(json.dumps({"policy": {"latent_active": active}}))
-            run_dirs.append(member)
-        rows = "".join(f"{n},{10 * int(n.split('latent')[1]) + int(n[4])},0,5\n" for n in names)
+    def finished_seeds(label, options):  # a finished sweep of 2 variants x 2 seeds, untrained
+        assert label == "cliff" and options == [
+            "--task", "cliff", "--variant=1-D=--latent-active 1",
+            "--variant=8 D=--latent-active 8"]
+        rows = "".join(f"{n},{v},{10 * int(v[0]) + int(n[4])},0,5\n" for n, v in names.items())
         for table in (common.members.RESULTS_FILE, common.members.UNTRAINED_FILE):
-            (sweep_dir / table).write_text(f"member,mean_return,success_rate,iterations\n{rows}")
-        return run_dirs
+            (sweep_dir / table).parent.mkdir(parents=True, exist_ok=True)
+            (sweep_dir / table).write_text(
+                f"member,variant,mean_return,success_rate,iterations\n{rows}")
+        return [sweep_dir / common.members.MEMBERS_DIR / n for n in sorted(names)]
 
     drawn = {}
     monkeypatch.setattr(experiment, "seeds", finished_seeds)
     monkeypatch.setattr(experiment, "curves", lambda file, groups, title: drawn.update(groups))
-    results = experiment.compare_members("cliff", ["--latent-active", "1", "8"],
-                                         ("policy", "latent_active"), {1: "1-D", 8: "8-D"}, "t")
+    results = experiment.compare_members(
+        "cliff", ["--task", "cliff"], {"1-D": ["--latent-active", "1"],
+                                       "8 D": ["--latent-active", "8"]}, "t")
     assert {label: [d.name for d in dirs] for label, dirs in drawn.items()} == {
-        "1-D": ["seed0-latent1", "seed1-latent1"], "8-D": ["seed0-latent8", "seed1-latent8"]}
+        "1-D": ["seed0-1-D", "seed1-1-D"], "8 D": ["seed0-8-D", "seed1-8-D"]}
     assert results["1-D"]["eval_return_per_seed"] == [10.0, 11.0]
-    assert results["8-D"]["eval_return"] == 80.5
+    assert results["8 D"]["eval_return"] == 80.5
     assert (experiment.results / "cliff-results.csv").exists()
 
 

@@ -13,7 +13,7 @@ import pytest
 from conftest import TINY, train_cli
 
 from pixels2legs.apps import evaluate, sweep, train
-from pixels2legs.learn import checkpoints, members, progress, search
+from pixels2legs.learn import checkpoints, members, pretrained, progress, search
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
@@ -82,7 +82,8 @@ def test_untrained_rows_score_each_seeds_starting_policy(swept):
     at_start = members.stack([checkpoints.state_from_tree(checkpoints.restore(d, 0), trainer.ravel,
                                                           trainer.config.max_steps)
                               for d in dirs])
-    scored, _ = members.score_members(members.Members(configs, dirs, trainer, at_start), 2)
+    scored, _ = members.score_members(
+        members.Members(configs, dirs, trainer, at_start, [None] * len(dirs)), 2)
     # restored states are placed as trained ones: the sweep's scoring program serves them
     assert members.score_program(trainer, 2, evaluate.EVALUATION_SEED)._cache_size() == 1
     rows = progress.read_rows(swept / members.UNTRAINED_FILE)
@@ -180,7 +181,7 @@ def test_policies_of_several_latent_dims_train_as_members_of_one_program(swept, 
     assert kernel.any() and trainable.all()
     assert not np.array_equal(command_weights(two, 0)[2], command_weights(two, 2)[2])
     results = (out / "results.md").read_text()
-    assert "| latent dims |" in results and "| 0.02 | 0.02 | 1 | 2 |" in results
+    assert "| variant |" in results and "| 0.02 | 0.02 | latent1 | 2 |" in results
     sweep.main(["--resume", str(out), "--iterations", "3", "--quiet"])
     kernel, bias, ll_row, _ = command_weights(one)
     assert checkpoints.manager(one).latest_step() == 3
@@ -193,10 +194,36 @@ def test_a_config_files_active_latent_dims_are_the_grids_default(tmp_path):
                                                               "latent_active": 2}}))
     common = ["--config", str(config), *TINY, "--seeds", "0"]
     plan = sweep.plan_from_args(sweep.parse_args([*common, "--out", str(tmp_path / "a")]))
-    assert plan.grid.latent_active == (2,) and plan.base.policy.latent_active == 2
+    assert plan.grid.variants == () and plan.base.policy.latent_active == 2
     plan = sweep.plan_from_args(sweep.parse_args([*common, "--latent-active", "1", "4",
                                                   "--out", str(tmp_path / "b")]))
     assert [c.policy.latent_active for c in plan.grid.members(plan.base)] == [1, 4]
+
+
+def test_variants_of_the_config_train_as_members_with_their_own_baselines(swept, tmp_path):
+    """A frozen shipped LL beside learning from scratch, two seeds each: 4 members in the
+    fixture's program. The frozen members keep the shipped LL; each variant has its own
+    untrained baseline."""
+    out = tmp_path / "variants"
+    sweep.main(["--task", "cliff", *TINY, "--seeds", "0", "1", "--variant", "from scratch=",
+                "--variant", "frozen=--ll-from cliff", "--eval-episodes", "2", "--quiet",
+                "--out", str(out)])
+    frozen = out / members.MEMBERS_DIR / "seed0-step0.02-noise0.02-frozen"
+    scratch = out / members.MEMBERS_DIR / "seed0-step0.02-noise0.02-from-scratch"
+    shipped = pretrained.load("cliff")
+    np.testing.assert_array_equal(checkpoints.restore(frozen)["params"]["low"]["kernel"],
+                                  shipped.params["low"]["kernel"])
+    low = [checkpoints.restore(scratch, i)["params"]["low"]["kernel"] for i in (0, 2)]
+    assert not np.array_equal(*low)
+    assert TrainConfig.from_dict(checkpoints.load_config_dict(frozen)).ll_from == "cliff"
+    rows = progress.read_rows(out / members.UNTRAINED_FILE)
+    assert [(r["seed"], r["variant"]) for r in rows] == [
+        ("0", "from scratch"), ("1", "from scratch"), ("0", "frozen"), ("1", "frozen")]
+    assert rows[0]["mean_return"] != rows[2]["mean_return"]  # the starts differ
+    results = (out / "results.md").read_text()
+    assert "| untrained | - | frozen | 2 |" in results
+    assert {r["variant"] for r in progress.read_rows(out / members.RESULTS_FILE)} == {
+        "from scratch", "frozen"}
 
 
 def test_search_runs_trials_and_keeps_the_best(tmp_path):
@@ -229,6 +256,14 @@ def test_values_and_geometric_ranges():
     (["--task", "moon"], "unknown task 'moon'"),
     (["--resume", "nowhere"], "nowhere is not a sweep directory"),
     (["--resume", "nowhere", "--task", "maze"], "drop --task"),
+    (["--variant", "short=--max-steps 50"], "--variant 'short' changes the program's shapes"),
+    (["--variant", "s=--seed 3"], "sets --seed, a sweep axis"),
+    (["--variant", "x=--bogus"], "--variant 'x': --bogus is not a train flag"),
+    (["--variant", "nolabel"], "is not LABEL=FLAGS"),
+    (["--variant", "a b=", "--variant", "a-b="], "must name their members apart"),
+    (["--variant", "a=", "--variant", "a="], "--variant repeats a value"),
+    (["--variant", "a=", "--latent-active", "1"], "--latent-active is short for variants"),
+    (["--latent-active", "3"], "--latent-active 3 must be from 1 to the latent dimension 2"),
 ])
 def test_bad_sweep_options_are_one_line(argv, message, tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:

@@ -6,7 +6,7 @@
     python -m pixels2legs.sweep --resume sweeps/cliff
 
 A sweep trains every combination of ``--seeds``, ``--step-size``, ``--noise`` and
-``--latent-active`` (its *members*) together: the members' ARS states are stacked and one
+``--variant`` (its *members*) together: the members' ARS states are stacked and one
 jitted, vmapped ARS iteration advances them all, so M members cost one compilation and give the
 accelerator M times the work of one run. Each member is an ordinary run directory under
 ``OUT/members/`` (its own config.json, progress.csv, TensorBoard scalars and checkpoints), so
@@ -14,6 +14,13 @@ accelerator M times the work of one run. Each member is an ordinary run director
 seed start from the same policy and see the same worlds. A member trained on alone that way
 leaves the sweep: the sweep's ``--resume`` then refuses, since it would take every member back
 to their common iteration.
+
+A variant is a label and train flags that leave the program's shapes alone, such as
+``--variant "frozen=--ll-from cliff" --variant "tuned=--ll-from cliff --finetune-ll"`` or
+``--variant "scratch="``; each gets its members and its own untrained baseline.
+``--latent-active 1 2 4 8`` (with ``--latent-dim 8``) is short for one variant per number of
+active command dimensions (``latent1`` ...): policies of several latent dimensions in one
+program.
 
 After the last iteration every member's unperturbed policy, and every seed's starting policy
 (the untrained baseline), is evaluated on the same ``--eval-episodes`` fresh worlds. The sweep
@@ -36,6 +43,7 @@ import argparse
 import dataclasses
 import datetime
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -80,11 +88,14 @@ def parse_args(argv=None) -> argparse.Namespace:
                                               "steps (default: the config's)")
     parser.add_argument("--noise", dest="noises", nargs="+", default=None, metavar="NU",
                         help="ARS noises, or LOW:HIGH:N (default: the config's)")
+    parser.add_argument("--variant", dest="variants", action="append", default=[],
+                        metavar="LABEL=FLAGS",
+                        help="a variant of the config: train flags that keep the program's "
+                             "shapes (e.g. \"frozen=--ll-from cliff\"); repeat it")
     parser.add_argument("--latent-active", dest="latent_actives", type=int, nargs="+",
                         default=None, metavar="N",
-                        help="numbers of command dimensions trained, the rest held at zero "
-                             "(each at most --latent-dim): policies of several latent "
-                             "dimensions as members of one program")
+                        help="short for one --variant latentN=\"--latent-active N\" each: "
+                             "policies of several latent dimensions in one program")
     parser.add_argument("--eval-episodes", type=int, default=64,
                         help="fresh worlds each member is scored on")
     parser.add_argument("--search", type=int, default=0, metavar="TRIALS",
@@ -123,12 +134,11 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 else (getattr(args, "step_size", a.step_size),),
                 noises=parse_values(args.noises, float) if args.noises
                 else (getattr(args, "noise", a.noise),),
-                latent_active=tuple(args.latent_actives) if args.latent_actives
-                else (getattr(args, "latent_active", None),))
+                variants=variants_from_args(args))
     base = options.config_from_args(argparse.Namespace(**{
         **vars(args), "seed": grid.seeds[0], "step_size": grid.step_sizes[0],
-        "noise": grid.noises[0], "latent_active": grid.latent_active[0]}))
-    grid.members(base)  # refuses an active dimension the base's policy cannot take
+        "noise": grid.noises[0]}))
+    grid.members(base)  # refuses a variant that is no train flags or changes the program
     space = None
     if args.search:
         d = search.SearchSpace()
@@ -141,6 +151,22 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if (out / SWEEP_FILE).exists():
         raise ValueError(f"{out} already holds a sweep; continue it with --resume {out}")
     return Plan(base, grid, out, args.eval_episodes, space, args.search)
+
+
+def variants_from_args(args: argparse.Namespace) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """``--variant LABEL=FLAGS`` and ``--latent-active N ...`` as (label, flags) pairs."""
+    if args.variants and args.latent_actives:
+        raise ValueError("--latent-active is short for variants; give it as --variant "
+                         "latentN=\"--latent-active N\" beside the other --variant")
+    variants = []
+    for text in args.variants:
+        label, sign, flags = text.partition("=")
+        if not sign or not label.strip():
+            raise ValueError(f"--variant {text!r} is not LABEL=FLAGS (e.g. \"frozen=--ll-from "
+                             "cliff\"; \"scratch=\" for none)")
+        variants.append((label.strip(), tuple(shlex.split(flags))))
+    variants += [(f"latent{n}", ("--latent-active", str(n))) for n in args.latent_actives or ()]
+    return tuple(variants)
 
 
 def plan_to_resume(args: argparse.Namespace) -> Plan:

@@ -52,20 +52,20 @@ def seed_band(axis, run_dirs: list[Path], label: str, x: str = "episodes",
 
 def draw_sweep(path: Path, rows: list[dict], run_dirs: list[Path], title: str) -> None:
     """Learning curves per setting over seeds, and the evaluation return grid: step size
-    (and, where the sweep has that axis, active command dimensions) against noise."""
+    (and, where the sweep has variants, the variant) against noise."""
     dirs = dict(zip([r["member"] for r in rows], run_dirs))
-    lines = sorted({(r["step_size"], r.get("latent_active") or 0) for r in rows})
+    lines = list(dict.fromkeys((r["step_size"], r.get("variant", "")) for r in rows))
     noises = sorted({r["noise"] for r in rows})
     fig = Figure(figsize=(12, 4.8), constrained_layout=True)
     left, right = fig.subplots(1, 2)
     score = np.full((len(lines), len(noises)), np.nan)
-    for (i, (step_size, active)), (j, noise) in itertools.product(enumerate(lines),
-                                                                  enumerate(noises)):
-        group = [r for r in rows if (r["step_size"], r.get("latent_active") or 0, r["noise"])
-                 == (step_size, active, noise)]
-        latent = f", {active}-D latent" if active else ""
+    for (i, (step_size, variant)), (j, noise) in itertools.product(enumerate(lines),
+                                                                   enumerate(noises)):
+        group = [r for r in rows if (r["step_size"], r.get("variant", ""), r["noise"])
+                 == (step_size, variant, noise)]
+        named = f", {variant}" if variant else ""
         seed_band(left, [dirs[r["member"]] for r in group],
-                  f"step {step_size:g}, noise {noise:g}{latent}", x="iteration")
+                  f"step {step_size:g}, noise {noise:g}{named}", x="iteration")
         score[i, j] = np.mean([r["mean_return"] for r in group])
     left.set_title("training return of the perturbed population")
     left.legend(fontsize=7)
@@ -75,8 +75,7 @@ def draw_sweep(path: Path, rows: list[dict], run_dirs: list[Path], title: str) -
         right.text(j, i, f"{value:.2f}", ha="center", va="center",
                    color="black" if value > middle else "white")
     right.set_xticks(range(len(noises)), [f"{n:g}" for n in noises])
-    right.set_yticks(range(len(lines)), [f"{s:g}" + (f" ({a}-D)" if a else "")
-                                         for s, a in lines])
+    right.set_yticks(range(len(lines)), [f"{s:g}" + (f", {v}" if v else "") for s, v in lines])
     right.set_xlabel("noise (nu)")
     right.set_ylabel("step size (alpha)")
     right.set_title("evaluation return, mean over seeds")

@@ -1,7 +1,8 @@
 """Many training runs as one program: the members of a sweep, stacked and vmapped.
 
-A sweep's members are every combination of a ``Grid``'s seeds, step sizes, noises and active
-command dimensions (``--latent-active``: N-D policies that share one program's shapes). Their ARS
+A sweep's members are every combination of a ``Grid``'s seeds, step sizes, noises and
+*variants* (named sets of train flags that leave the program's shapes alone: ``--ll-from``,
+``--finetune-ll``, ``--latent-active`` ...; ``--variant``). Their ARS
 states are stacked along a leading axis and one jitted, vmapped ARS iteration
 (``Trainer.step`` with each member's ``ars.Rates``) advances them all: M members cost one
 compilation and give the accelerator M times the work of one run. Each member is an ordinary run
@@ -26,7 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from pixels2legs import formatting
-from pixels2legs.learn import ars, checkpoints, evaluation, figures, progress, runs
+from pixels2legs.learn import ars, checkpoints, evaluation, figures, options, progress, runs
 from pixels2legs.learn.trainer import iterate, TrainConfig, Trainer, trainer_for
 
 SWEEP_FILE = "sweep.json"
@@ -39,20 +40,27 @@ MEMBERS_DIR = "members"
 @dataclasses.dataclass(frozen=True)
 class Grid:
     """The values a sweep combines: every seed with every step size, every noise and every
-    number of active command dimensions (None: the base config's)."""
+    variant, a (label, train flags) pair applied to the base config (none: the base alone)."""
 
     seeds: tuple[int, ...] = (0, 1, 2)
     step_sizes: tuple[float, ...] = (0.02,)
     noises: tuple[float, ...] = (0.02,)
-    latent_active: tuple[int | None, ...] = (None,)
+    variants: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self):  # sweep.json gives the variants as lists
+        object.__setattr__(self, "variants", tuple((str(label), tuple(flags))
+                                                   for label, flags in self.variants))
+        labels = tuple(label for label, _ in self.variants)
         for name, values in (("--seeds", self.seeds), ("--step-size", self.step_sizes),
-                             ("--noise", self.noises), ("--latent-active", self.latent_active)):
-            if not values:
+                             ("--noise", self.noises), ("--variant", labels)):
+            if not values and name != "--variant":  # no variants: the base alone
                 raise ValueError(f"empty sweep range: {name} gives no value")
             if len(set(values)) != len(values):
                 raise ValueError(f"{name} repeats a value: {' '.join(map(str, values))}")
+        slugs = [variant_slug(label) for label in labels]
+        if "" in slugs or len(set(slugs)) != len(slugs):
+            raise ValueError(f"--variant labels {', '.join(map(repr, labels))} must name their "
+                             "members apart (letters and digits; 'a b' and 'a-b' are one)")
         if min(self.seeds) < 0:
             raise ValueError(f"--seeds {min(self.seeds)} must be zero or positive")
         for value in self.step_sizes + self.noises:
@@ -60,18 +68,45 @@ class Grid:
                 raise ValueError(f"step size and noise {value} must be positive and finite")
 
     @property
-    def settings(self) -> list[tuple[float, float, int | None]]:
-        """(step size, noise, active command dimensions); each is trained once per seed."""
-        return list(itertools.product(self.step_sizes, self.noises, self.latent_active))
+    def settings(self) -> list[tuple[float, float, str | None]]:
+        """(step size, noise, variant label); each is trained once per seed."""
+        labels = [label for label, _ in self.variants] or [None]
+        return list(itertools.product(self.step_sizes, self.noises, labels))
 
     def members(self, base: TrainConfig) -> list[TrainConfig]:
-        return [dataclasses.replace(
+        """Each member's config, in the order of ``labels``; ValueError (one line) on a
+        variant that sets a grid axis or changes the program's shapes."""
+        flags = dict(self.variants)
+        return [with_variant(dataclasses.replace(
                     base, seed=seed,
-                    ars=dataclasses.replace(base.ars, step_size=step_size, noise=noise),
-                    policy=base.policy if active is None else dataclasses.replace(
-                        base.policy, latent_active=active))
-                for (step_size, noise, active), seed in itertools.product(self.settings,
-                                                                          self.seeds)]
+                    ars=dataclasses.replace(base.ars, step_size=step_size, noise=noise)),
+                    label, flags.get(label, ()))
+                for (step_size, noise, label), seed in itertools.product(self.settings,
+                                                                         self.seeds)]
+
+    @property
+    def labels(self) -> list[str | None]:
+        """Each member's variant label (None without variants), in ``members``' order."""
+        return [label for (_, _, label), _ in itertools.product(self.settings, self.seeds)]
+
+
+GRID_FLAGS = ("--seed", "--step-size", "--noise")  # a sweep's own axes, not a variant's
+
+
+def with_variant(config: TrainConfig, label: str | None, flags: tuple[str, ...]) -> TrainConfig:
+    """``config`` with a variant's train flags; the flags may not change the program."""
+    axes = [f for f in flags if f.split("=")[0] in GRID_FLAGS]
+    if axes:
+        raise ValueError(f"--variant {label!r} sets {axes[0]}, a sweep axis; give it to the "
+                         "sweep (--seeds, --step-size, --noise)")
+    try:
+        varied = options.with_flags(config, list(flags))
+    except ValueError as error:
+        raise ValueError(f"--variant {label!r}: {error}") from None
+    if varied.program != config.program:
+        raise ValueError(f"--variant {label!r} changes the program's shapes ({' '.join(flags)})"
+                         "; train it as a sweep of its own")
+    return varied
 
 
 def parse_values(texts: list[str], kind: type) -> tuple:
@@ -90,30 +125,36 @@ def parse_values(texts: list[str], kind: type) -> tuple:
     return tuple(values)
 
 
-def member_name(config: TrainConfig) -> str:
-    active = config.policy.latent_active
-    return (f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
-            + ("" if active is None else f"-latent{active}"))
+def member_name(config: TrainConfig, variant: str | None = None) -> str:
+    name = f"seed{config.seed}-step{config.ars.step_size:g}-noise{config.ars.noise:g}"
+    return name if variant is None else f"{name}-{variant_slug(variant)}"
+
+
+def variant_slug(label: str) -> str:
+    """A variant label as a directory name's end: its letters and digits, joined by '-'."""
+    return "-".join("".join(c if c.isalnum() else " " for c in label).split())
 
 
 def setting_of(row: dict) -> tuple:
-    """A member row's setting: (step size, noise, active command dimensions or None)."""
-    return row["step_size"], row["noise"], row.get("latent_active")
+    """A member row's setting: (step size, noise, variant label or None)."""
+    return row["step_size"], row["noise"], row.get("variant")
 
 
-def member_dirs(configs: list[TrainConfig], out: Path) -> list[Path]:
-    return [out / MEMBERS_DIR / member_name(c) for c in configs]
+def member_dirs(grid: Grid, base: TrainConfig, out: Path) -> list[Path]:
+    return [out / MEMBERS_DIR / member_name(c, label)
+            for c, label in zip(grid.members(base), grid.labels)]
 
 
 @dataclasses.dataclass
 class Members:
-    """A sweep's members: their configs and run directories, the shared trainer, the stacked
-    ARS states (leading axis: member)."""
+    """A sweep's members: their configs, run directories and variant labels, the shared
+    trainer, the stacked ARS states (leading axis: member)."""
 
     configs: list[TrainConfig]
     run_dirs: list[Path]
     trainer: Trainer
     states: ars.ARSState
+    variants: list[str | None]
 
     @property
     def rates(self) -> ars.Rates:
@@ -129,11 +170,11 @@ def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """Fresh members (``--ll-from`` loaded as in ``train``), each with its run directory."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = member_dirs(configs, out)
+    run_dirs = member_dirs(grid, base, out)
     states = [runs.fresh_state(c, trainer, d) for c, d in zip(configs, run_dirs)]
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
-    return Members(configs, run_dirs, trainer, stack(states))
+    return Members(configs, run_dirs, trainer, stack(states), grid.labels)
 
 
 def saved_steps(run_dirs: list[Path]) -> list[list[int]]:
@@ -145,7 +186,7 @@ def check_resumable(base: TrainConfig, grid: Grid, out: Path) -> None:
     """ValueError where a member was trained on alone (``train --resume`` on its directory):
     it has more than one checkpoint past the last iteration every member has, where a sweep
     killed while saving leaves at most one. Resuming the sweep would throw that work away."""
-    run_dirs = member_dirs(grid.members(base), out)
+    run_dirs = member_dirs(grid, base, out)
     saved = saved_steps(run_dirs)
     if not all(saved):
         return
@@ -161,7 +202,7 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """The members at the last iteration every one of them has a checkpoint of."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = member_dirs(configs, out)
+    run_dirs = member_dirs(grid, base, out)
     saved = saved_steps(run_dirs)
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
@@ -169,7 +210,7 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
     states = [runs.restored_state(d, trainer, common) for d in run_dirs]
-    return Members(configs, run_dirs, trainer, stack(states))
+    return Members(configs, run_dirs, trainer, stack(states), grid.labels)
 
 
 def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):
@@ -252,30 +293,33 @@ def train_members(members: Members, iterations: int, minutes: float | None = Non
     return dataclasses.replace(members, states=states)
 
 
-def starting_states(members: Members) -> tuple[list[int], ars.ARSState]:
-    """Every seed's starting policy (each member of that seed starts from it; with
-    ``--latent-active``, the first setting's), stacked."""
-    first: dict[int, tuple] = {}  # seed: its first member's (config, run directory)
-    for config, run_dir in zip(members.configs, members.run_dirs):
-        first.setdefault(config.seed, (config, run_dir))
-    seeds = sorted(first)
-    return seeds, stack([runs.fresh_state(config, members.trainer, run_dir)
-                         for config, run_dir in map(first.get, seeds)])
+Start = tuple[int, "str | None"]  # an untrained baseline's (seed, variant label)
+
+
+def starting_states(members: Members) -> tuple[list[Start], ars.ARSState]:
+    """The starting policy of every seed and variant (each of its members starts from it),
+    stacked."""
+    first: dict[Start, tuple] = {}  # (seed, variant): its first member's (config, run directory)
+    for config, run_dir, label in zip(members.configs, members.run_dirs, members.variants):
+        first.setdefault((config.seed, label), (config, run_dir))
+    starts = list(first)
+    return starts, stack([runs.fresh_state(config, members.trainer, run_dir)
+                          for config, run_dir in map(first.get, starts)])
 
 
 def score_members(members: Members, episodes: int, seed: int = evaluation.EVALUATION_SEED
-                  ) -> tuple[list[dict], dict[int, dict]]:
-    """Each member's evaluation summary (``evaluation.summarize``), and each seed's starting
-    policy's (the untrained baseline, by seed): one program, the same fresh worlds."""
-    seeds, start = starting_states(members)
+                  ) -> tuple[list[dict], dict[Start, dict]]:
+    """Each member's evaluation summary (``evaluation.summarize``), and each seed's and
+    variant's starting policy's (the untrained baseline): one program, the same fresh worlds."""
+    starts, start = starting_states(members)
     theta = jnp.concatenate([members.states.theta, start.theta])
     obs = jax.tree.map(lambda a, b: jnp.concatenate([a, b]), members.states.obs, start.obs)
     theta, obs = members.trainer.replicated((theta, obs))
     results = jax.device_get(score_program(members.trainer, episodes, seed)(theta, obs))
     task, count = members.configs[0].task, len(members.configs)
     summaries = [evaluation.summarize(task, member(results, i))
-                 for i in range(count + len(seeds))]
-    return summaries[:count], dict(zip(seeds, summaries[count:]))
+                 for i in range(count + len(starts))]
+    return summaries[:count], dict(zip(starts, summaries[count:]))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -283,16 +327,17 @@ class SweepResult:
     rows: list[dict]  # one per member: its values, training return and evaluation summary
     best: TrainConfig  # the setting with the best mean score over seeds (seed: the first)
     best_score: float
-    untrained: dict[int, dict] = dataclasses.field(default_factory=dict)  # by seed
+    untrained: dict[Start, dict] = dataclasses.field(default_factory=dict)
 
 
 def member_rows(members: Members, summaries: list[dict]) -> list[dict]:
     rows = []
-    for config, run_dir, summary in zip(members.configs, members.run_dirs, summaries):
+    for config, run_dir, label, summary in zip(members.configs, members.run_dirs,
+                                               members.variants, summaries):
         trained = progress.read_rows(run_dir / progress.CSV_FILE)
         rows.append({"member": run_dir.name, "seed": config.seed,
                      "step_size": config.ars.step_size, "noise": config.ars.noise,
-                     "latent_active": config.policy.latent_active,
+                     **({} if label is None else {"variant": label}),
                      "directions": config.ars.directions, "top": config.ars.top,
                      "iterations": int(members.states.iteration[0]),
                      "train_return": float(trained[-1]["mean_return"]) if trained else math.nan,
@@ -308,12 +353,12 @@ def by_setting(rows: list[dict]) -> dict[tuple, list[dict]]:
 
 
 def best_setting(rows: list[dict], configs: list[TrainConfig]) -> tuple[TrainConfig, float]:
-    """The first member's config of the setting with the best mean evaluation return."""
+    """The first member's config of the setting with the best mean evaluation return (rows
+    and configs in the members' order)."""
     scores = {key: float(np.mean([r["mean_return"] for r in group]))
               for key, group in by_setting(rows).items()}
     setting = max(scores, key=scores.get)
-    best = next(c for c in configs if (c.ars.step_size, c.ars.noise, c.policy.latent_active)
-                == setting)
+    best = next(c for c, r in zip(configs, rows) if setting_of(r) == setting)
     return best, scores[setting]
 
 
@@ -341,8 +386,9 @@ def sweep_record(base: TrainConfig, grid: Grid, eval_episodes: int) -> dict:
 
 
 def write_results(out: Path, rows: list[dict], members: Members,
-                  untrained: dict[int, dict]) -> None:
-    baseline = [{"seed": seed, **summary} for seed, summary in untrained.items()]
+                  untrained: dict[Start, dict]) -> None:
+    baseline = [{"seed": seed, **({} if label is None else {"variant": label}), **summary}
+                for (seed, label), summary in untrained.items()]
     progress.write_rows(out / UNTRAINED_FILE, baseline, list(baseline[0]))
     (out / "results.md").write_text(results_table(rows, untrained) + "\n")
     c = members.configs[0]
@@ -353,29 +399,31 @@ def write_results(out: Path, rows: list[dict], members: Members,
     progress.write_rows(out / RESULTS_FILE, rows, list(rows[0]))  # last: it marks the sweep done
 
 
-def results_table(rows: list[dict], untrained: dict[int, dict] | None = None) -> str:
+def results_table(rows: list[dict], untrained: dict[Start, dict] | None = None) -> str:
     """One row per setting, best first: evaluation return and success over seeds; then the
-    seeds' starting policies on the same worlds, where given. A column of active command
-    dimensions where the sweep has that axis."""
-    latent = any(r.get("latent_active") is not None for r in rows)
-    extra = ("| latent dims " if latent else "", "| --- " if latent else "")
-    lines = [f"| step size | noise {extra[0]}| seeds | eval return (mean +- std over seeds) | "
-             "success rate | training return |",
-             f"| --- | --- {extra[1]}| --- | --- | --- | --- |"]
+    starting policies on the same worlds, where given (one row, or one per variant). A
+    variant column where the sweep has variants."""
+    variants = any("variant" in r for r in rows)
+    head, rule = ("| variant ", "| --- ") if variants else ("", "")
+    lines = [f"| step size | noise {head}| seeds | eval return (mean +- std over seeds) | "
+             "success rate | training return |", f"| --- | --- {rule}| --- | --- | --- | --- |"]
     groups = sorted(by_setting(rows).items(),
                     key=lambda kv: -np.mean([r["mean_return"] for r in kv[1]]))
-    for (step_size, noise, active), group in groups:
-        returns = [r["mean_return"] for r in group]
-        column = f"| {active or 'all'} " if latent else ""
-        lines.append(f"| {step_size:g} | {noise:g} {column}| {len(group)} | "
-                     f"{np.mean(returns):.3f} +- {np.std(returns):.3f} | "
-                     f"{np.mean([r['success_rate'] for r in group]):.2f} | "
-                     f"{np.mean([r['train_return'] for r in group]):.3f} |")
-    if untrained:
-        returns = [s["mean_return"] for s in untrained.values()]
-        lines.append(f"| untrained | - {'| - ' if latent else ''}| {len(returns)} | "
-                     f"{np.mean(returns):.3f} +- {np.std(returns):.3f} | "
-                     f"{np.mean([s['success_rate'] for s in untrained.values()]):.2f} | - |")
+    for (step_size, noise, label), group in groups:
+        lines.append(table_row([f"{step_size:g}", f"{noise:g}"] + [label] * variants, group,
+                               np.mean([r["train_return"] for r in group])))
+    starts: dict = {}
+    for (_, label), summary in (untrained or {}).items():
+        starts.setdefault(label, []).append(summary)
+    for label, group in starts.items():
+        lines.append(table_row(["untrained", "-"] + [label] * variants, group, None))
     return "\n".join(lines)
 
 
+def table_row(cells: list[str], group: list[dict], train_return: float | None) -> str:
+    """A results.md row: the setting's cells, then seeds, return, success and training return."""
+    returns = [r["mean_return"] for r in group]
+    trained = "-" if train_return is None else f"{train_return:.3f}"
+    return (f"| {' | '.join(cells)} | {len(group)} | {np.mean(returns):.3f} +- "
+            f"{np.std(returns):.3f} | {np.mean([r['success_rate'] for r in group]):.2f} | "
+            f"{trained} |")

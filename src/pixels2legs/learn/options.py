@@ -154,6 +154,26 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
     return TrainConfig.from_dict(nested)
 
 
+def with_flags(config: TrainConfig, argv: list[str]) -> TrainConfig:
+    """``config`` with the train flags in ``argv`` set (the others keep its values); a
+    ValueError (one line) on a flag that is not a train flag or a bad value."""
+    parser = argparse.ArgumentParser(add_help=False, exit_on_error=False)
+    for flag in flags():
+        parser.add_argument(flag.name, **{**flag.kwargs, "default": argparse.SUPPRESS})
+    try:
+        given, extra = parser.parse_known_args(argv)
+    except argparse.ArgumentError as error:
+        raise ValueError(str(error)) from None
+    if extra:
+        raise ValueError(f"{' '.join(extra)} is not a train flag")
+    nested = config.to_dict()
+    for flag in flags():
+        if hasattr(given, flag.dest):
+            *parents, leaf = flag.path
+            _field(nested, tuple(parents))[leaf] = flag.to_config(getattr(given, flag.dest))
+    return TrainConfig.from_dict(nested)
+
+
 def flags_of(config: TrainConfig) -> dict:
     """``config`` as the values of the command line's options (by dest)."""
     fields = config.to_dict()
