@@ -193,7 +193,7 @@ class Experiment:
 
     def compare_members(self, file: str, options: list[str], variants: dict[str, list[str]],
                         title: str) -> dict:
-        """Every setting of ``variants`` (label: train flags that keep the program's shapes)
+        """Every setting of ``variants`` (label: train flags that leave the compiled program alone)
         as members of one sweep with ``options``, three seeds each, trained as one program
         (``sweep --variant``); curves and summaries as ``compare``'s, and the sweep's
         evaluations as ``file``-results.csv and -untrained.csv."""

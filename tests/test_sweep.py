@@ -256,7 +256,7 @@ def test_values_and_geometric_ranges():
     (["--task", "moon"], "unknown task 'moon'"),
     (["--resume", "nowhere"], "nowhere is not a sweep directory"),
     (["--resume", "nowhere", "--task", "maze"], "drop --task"),
-    (["--variant", "short=--max-steps 50"], "--variant 'short' changes the program's shapes"),
+    (["--variant", "short=--max-steps 50"], "--variant 'short' changes the compiled program"),
     (["--variant", "s=--seed 3"], "sets --seed, a sweep axis"),
     (["--variant", "x=--bogus"], "--variant 'x': --bogus is not a train flag"),
     (["--variant", "nolabel"], "is not LABEL=FLAGS"),

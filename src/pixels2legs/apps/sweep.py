@@ -15,7 +15,7 @@ seed start from the same policy and see the same worlds. A member trained on alo
 leaves the sweep: the sweep's ``--resume`` then refuses, since it would take every member back
 to their common iteration.
 
-A variant is a label and train flags that leave the program's shapes alone, such as
+A variant is a label and train flags that leave the compiled program alone, such as
 ``--variant "frozen=--ll-from cliff" --variant "tuned=--ll-from cliff --finetune-ll"`` or
 ``--variant "scratch="``; each gets its members and its own untrained baseline.
 ``--latent-active 1 2 4 8`` (with ``--latent-dim 8``) is short for one variant per number of
@@ -90,8 +90,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="ARS noises, or LOW:HIGH:N (default: the config's)")
     parser.add_argument("--variant", dest="variants", action="append", default=[],
                         metavar="LABEL=FLAGS",
-                        help="a variant of the config: train flags that keep the program's "
-                             "shapes (e.g. \"frozen=--ll-from cliff\"); repeat it")
+                        help="a variant of the config: train flags that leave the compiled "
+                             "program alone (e.g. \"frozen=--ll-from cliff\"); repeat it")
     parser.add_argument("--latent-active", dest="latent_actives", type=int, nargs="+",
                         default=None, metavar="N",
                         help="short for one --variant latentN=\"--latent-active N\" each: "

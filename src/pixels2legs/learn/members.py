@@ -1,7 +1,7 @@
 """Many training runs as one program: the members of a sweep, stacked and vmapped.
 
 A sweep's members are every combination of a ``Grid``'s seeds, step sizes, noises and
-*variants* (named sets of train flags that leave the program's shapes alone: ``--ll-from``,
+*variants* (named sets of train flags that leave the compiled program alone: ``--ll-from``,
 ``--finetune-ll``, ``--latent-active`` ...; ``--variant``). Their ARS
 states are stacked along a leading axis and one jitted, vmapped ARS iteration
 (``Trainer.step`` with each member's ``ars.Rates``) advances them all: M members cost one
@@ -75,7 +75,7 @@ class Grid:
 
     def members(self, base: TrainConfig) -> list[TrainConfig]:
         """Each member's config, in the order of ``labels``; ValueError (one line) on a
-        variant that sets a grid axis or changes the program's shapes."""
+        variant that sets a grid axis or changes the compiled program."""
         flags = dict(self.variants)
         return [with_variant(dataclasses.replace(
                     base, seed=seed,
@@ -104,7 +104,7 @@ def with_variant(config: TrainConfig, label: str | None, flags: tuple[str, ...])
     except ValueError as error:
         raise ValueError(f"--variant {label!r}: {error}") from None
     if varied.program != config.program:
-        raise ValueError(f"--variant {label!r} changes the program's shapes ({' '.join(flags)})"
+        raise ValueError(f"--variant {label!r} changes the compiled program ({' '.join(flags)})"
                          "; train it as a sweep of its own")
     return varied
 
