@@ -157,7 +157,7 @@ def test_a_resume_refuses_a_member_trained_on_alone_and_keeps_its_checkpoints(sw
 def test_policies_of_several_latent_dims_train_as_members_of_one_program(swept, tmp_path):
     """``--latent-active 1 2`` at ``--latent-dim 2``: the 1-D members' second command
     dimension stays at zero through training and resume; the 2-D members train it. The active
-    dimensions do not shape the program: these 4 members run the fixture's (no compilation)."""
+    dimensions do not shape the program: these 4 members share the fixture's trainer."""
     out = tmp_path / "latent"
     sweep.main(["--task", "cliff", *TINY, "--seeds", "0", "1", "--latent-dim", "2",
                 "--latent-active", "1", "2", "--eval-episodes", "2", "--quiet", "--out", str(out)])
