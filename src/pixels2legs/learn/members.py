@@ -90,19 +90,23 @@ class Grid:
         return [label for (_, _, label), _ in itertools.product(self.settings, self.seeds)]
 
 
-GRID_FLAGS = ("--seed", "--step-size", "--noise")  # a sweep's own axes, not a variant's
+# what every member of a sweep shares or takes from the sweep's axes, not from a variant
+SWEEP_FIELDS = {"--seed": lambda c: c.seed, "--step-size": lambda c: c.ars.step_size,
+                "--noise": lambda c: c.ars.noise, "--iterations": lambda c: c.iterations,
+                "--checkpoint-every": lambda c: c.checkpoint_every}
 
 
 def with_variant(config: TrainConfig, label: str | None, flags: tuple[str, ...]) -> TrainConfig:
-    """``config`` with a variant's train flags; the flags may not change the program."""
-    axes = [f for f in flags if f.split("=")[0] in GRID_FLAGS]
-    if axes:
-        raise ValueError(f"--variant {label!r} sets {axes[0]}, a sweep axis; give it to the "
-                         "sweep (--seeds, --step-size, --noise)")
+    """``config`` with a variant's train flags; they may not set what the sweep sets for
+    every member, nor change the compiled program."""
     try:
         varied = options.with_flags(config, list(flags))
     except ValueError as error:
         raise ValueError(f"--variant {label!r}: {error}") from None
+    for flag, field in SWEEP_FIELDS.items():
+        if field(varied) != field(config):
+            raise ValueError(f"--variant {label!r} sets {flag}, which the sweep sets for every "
+                             f"member; give it to the sweep")
     if varied.program != config.program:
         raise ValueError(f"--variant {label!r} changes the compiled program ({' '.join(flags)})"
                          "; train it as a sweep of its own")

@@ -157,7 +157,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
 def with_flags(config: TrainConfig, argv: list[str]) -> TrainConfig:
     """``config`` with the train flags in ``argv`` set (the others keep its values); a
     ValueError (one line) on a flag that is not a train flag or a bad value."""
-    parser = argparse.ArgumentParser(add_help=False, exit_on_error=False)
+    parser = argparse.ArgumentParser(add_help=False, exit_on_error=False, allow_abbrev=False)
     for flag in flags():
         parser.add_argument(flag.name, **{**flag.kwargs, "default": argparse.SUPPRESS})
     try:
