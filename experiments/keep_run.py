@@ -47,8 +47,7 @@ def main(argv=None) -> None:
     p.add_argument("run_dir", type=Path, help="a run or sweep directory in experiments/work/")
     p.add_argument("dest", type=Path, help="its committed copy, e.g. experiments/results/X/run")
     args = p.parse_args(argv)
-    if not (args.run_dir / checkpoints.CONFIG_FILE).is_file() and not any(
-            args.run_dir.glob(f"**/{checkpoints.CONFIG_FILE}")):
+    if not any(args.run_dir.glob(f"**/{checkpoints.CONFIG_FILE}")):  # the run's own or members
         sys.exit(f"keep_run: error: {args.run_dir} holds no run (no {checkpoints.CONFIG_FILE}); "
                  "give a run or sweep directory")
     for kept in keep(args.run_dir, args.dest):

@@ -144,9 +144,8 @@ def setting_of(row: dict) -> tuple:
     return row["step_size"], row["noise"], row.get("variant")
 
 
-def member_dirs(grid: Grid, base: TrainConfig, out: Path) -> list[Path]:
-    return [out / MEMBERS_DIR / member_name(c, label)
-            for c, label in zip(grid.members(base), grid.labels)]
+def member_dirs(configs: list[TrainConfig], labels: list[str | None], out: Path) -> list[Path]:
+    return [out / MEMBERS_DIR / member_name(c, label) for c, label in zip(configs, labels)]
 
 
 @dataclasses.dataclass
@@ -174,7 +173,7 @@ def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """Fresh members (``--ll-from`` loaded as in ``train``), each with its run directory."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = member_dirs(grid, base, out)
+    run_dirs = member_dirs(configs, grid.labels, out)
     states = [runs.fresh_state(c, trainer, d) for c, d in zip(configs, run_dirs)]
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
@@ -190,7 +189,7 @@ def check_resumable(base: TrainConfig, grid: Grid, out: Path) -> None:
     """ValueError where a member was trained on alone (``train --resume`` on its directory):
     it has more than one checkpoint past the last iteration every member has, where a sweep
     killed while saving leaves at most one. Resuming the sweep would throw that work away."""
-    run_dirs = member_dirs(grid, base, out)
+    run_dirs = member_dirs(grid.members(base), grid.labels, out)
     saved = saved_steps(run_dirs)
     if not all(saved):
         return
@@ -206,7 +205,7 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     """The members at the last iteration every one of them has a checkpoint of."""
     configs = grid.members(base)
     trainer = trainer_for(configs[0])
-    run_dirs = member_dirs(grid, base, out)
+    run_dirs = member_dirs(configs, grid.labels, out)
     saved = saved_steps(run_dirs)
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
@@ -306,7 +305,8 @@ def starting_states(members: Members) -> tuple[list[Start], ars.ARSState]:
     first: dict[Start, tuple] = {}  # (seed, variant): its first member's (config, run directory)
     for config, run_dir, label in zip(members.configs, members.run_dirs, members.variants):
         first.setdefault((config.seed, label), (config, run_dir))
-    starts = list(first)
+    order = {label: i for i, label in enumerate(dict.fromkeys(members.variants))}
+    starts = sorted(first, key=lambda start: (order[start[1]], start[0]))  # then by seed
     return starts, stack([runs.fresh_state(config, members.trainer, run_dir)
                           for config, run_dir in map(first.get, starts)])
 

@@ -124,6 +124,14 @@ def _field(tree: dict, path: tuple[str, ...]):
     return tree
 
 
+def _set(tree: dict, path: tuple[str, ...], value) -> None:
+    """Set the field at ``path`` of a nested config dict, making the parts it lacks."""
+    *parents, leaf = path
+    for key in parents:
+        tree = tree.setdefault(key, {})
+    tree[leaf] = value
+
+
 def add_config_options(parser: argparse.ArgumentParser, leave_out=()) -> None:
     """The options that make up a ``TrainConfig`` (but those in ``leave_out``), and --config;
     each defaults to the default config's value."""
@@ -146,11 +154,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
     for flag in flags():
         value = getattr(args, flag.dest, None)
         if hasattr(args, flag.dest) and not (flag.optional and value is None):
-            *parents, leaf = flag.path
-            node = nested
-            for key in parents:
-                node = node.setdefault(key, {})
-            node[leaf] = flag.to_config(value)
+            _set(nested, flag.path, flag.to_config(value))
     return TrainConfig.from_dict(nested)
 
 
@@ -169,8 +173,7 @@ def with_flags(config: TrainConfig, argv: list[str]) -> TrainConfig:
     nested = config.to_dict()
     for flag in flags():
         if hasattr(given, flag.dest):
-            *parents, leaf = flag.path
-            _field(nested, tuple(parents))[leaf] = flag.to_config(getattr(given, flag.dest))
+            _set(nested, flag.path, flag.to_config(getattr(given, flag.dest)))
     return TrainConfig.from_dict(nested)
 
 

@@ -263,12 +263,11 @@ class Trainer:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
         held = self.ravel(policy.held(params, dataclasses.replace(
             self.config.policy, latent_active=latent_active)))
-        params = self.unravel(jnp.where(held, 0.0, self.ravel(params)))
+        theta = jnp.where(held, 0.0, self.ravel(params))
         trainable = (self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0) & ~held
         scale = self.per_level(params, 1.0, ll_noise_scale)
         horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
-        state = self.strategy.init(self.ravel(params),
-                                   jax.random.key_data(jax.random.key(seed + 1)),
+        state = self.strategy.init(theta, jax.random.key_data(jax.random.key(seed + 1)),
                                    self.hierarchy.obs_dim, trainable, horizon, scale)
         if ll_stats is not None:
             state = transplant_ll_stats(state, ll_stats, self.task.task_obs_dim,
