@@ -60,9 +60,11 @@ GOAL = st.tuples(st.floats(0.5, 20, width=32), st.floats(0.5, 20, width=32))
 def test_every_reward_is_finite_and_within_the_speed_cap(before, after, goal):
     w = world.World(geom_pos=jnp.zeros((1, 3)), geom_quat=jnp.zeros((1, 4)),
                     goal=jnp.asarray(goal, jnp.float32))
+    goal_task = maze.Goal.__new__(maze.Goal)  # its reward reads only the config
+    goal_task.config = maze.MazeConfig()
     rewards = [cliff.Cliff.reward(None, at(before), at(after), w),
                maze.Maze.traversal_reward(None, at(before), at(after)),
-               maze.Goal.reward(maze.Goal.__new__(maze.Goal), at(before), at(after), w)]
+               goal_task.reward(at(before), at(after), w)]
     for reward in rewards:
         assert math.isfinite(float(reward)) and abs(float(reward)) <= world.V_CAP + 1e-9
 

@@ -13,6 +13,13 @@ def at(x, y):
     return SimpleNamespace(qpos=qpos)
 
 
+def goal_task(reward="paper"):
+    """Goal finding's reward methods without its model (the reward reads only the config)."""
+    task = maze.Goal.__new__(maze.Goal)
+    task.config = maze.MazeConfig(goal_reward=reward)
+    return task
+
+
 GOAL_WORLD = world.World(geom_pos=jnp.zeros((1, 3)), geom_quat=jnp.zeros((1, 4)),
                          goal=jnp.array([5.5, 5.5]))
 
@@ -38,13 +45,12 @@ def test_maze_reward_is_capped_distance_from_the_origin(before, after, expected)
 def test_goal_reward_weights_goal_progress_by_distance_from_the_origin():
     # From (0, -2) to (0, -2.001): 1 mm away from the origin, 0.806 mm away from the goal.
     # w = 2.001 / |(5.5, 5.5)| = 0.257256; r = w * (-0.000806) + (1 - w) * 0.001.
-    reward = maze.Goal.reward(maze.Goal.__new__(maze.Goal), at(0.0, -2.0), at(0.0, -2.001),
-                              GOAL_WORLD)
+    reward = goal_task().reward(at(0.0, -2.0), at(0.0, -2.001), GOAL_WORLD)
     assert float(reward) == pytest.approx(0.257256 * -0.00080646 + 0.742744 * 0.001, abs=2e-7)
 
 
 def test_goal_reward_at_the_start_is_the_traversal_reward_and_near_the_goal_the_goal_term():
-    task = maze.Goal.__new__(maze.Goal)
+    task = goal_task()
     # Moving 1 mm towards the goal from the origin: w = 0.001 / 7.78 ~ 0, traversal term 1 mm.
     r = task.reward(at(0.0, 0.0), at(0.000707107, 0.000707107), GOAL_WORLD)
     assert float(r) == pytest.approx(0.001, abs=1e-6)
@@ -53,3 +59,17 @@ def test_goal_reward_at_the_start_is_the_traversal_reward_and_near_the_goal_the_
     assert float(r) == pytest.approx(0.001, abs=1e-6)
     r = task.reward(at(8.0, 8.0), at(7.99, 7.99), GOAL_WORLD)  # w clipped to 1; both capped
     assert float(r) == pytest.approx(0.002, abs=1e-7)
+
+
+def test_the_progress_reward_pays_for_turning_to_a_goal_behind_where_the_papers_does_not():
+    """1 mm straight away from a goal behind, near the start: the paper's w is about 0 there,
+    so the step pays as walking away from the start; with w = 1 (``progress``) it costs."""
+    before, after = at(-0.0707107, -0.0707107), at(-0.0714178, -0.0714178)  # 0.1 m -> 0.101 m
+    paper, progress = goal_task("paper"), goal_task("progress")
+    assert float(paper.goal_weight(after, GOAL_WORLD)) == pytest.approx(0.101 / 7.7782, abs=1e-5)
+    assert float(paper.reward(before, after, GOAL_WORLD)) == pytest.approx(
+        0.001 * (1 - 2 * 0.101 / 7.7782), abs=1e-6)
+    assert float(progress.goal_weight(after, GOAL_WORLD)) == 1.0
+    assert float(progress.reward(before, after, GOAL_WORLD)) == pytest.approx(-0.001, abs=1e-6)
+    with pytest.raises(ValueError, match="goal reward 'both' is not one of paper, progress"):
+        maze.MazeConfig(goal_reward="both")

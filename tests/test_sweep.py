@@ -226,6 +226,27 @@ def test_variants_of_the_config_train_as_members_with_their_own_baselines(swept,
         "from scratch", "frozen"}
 
 
+def test_members_trained_on_another_reward_are_scored_on_the_papers(monkeypatch, tmp_path):
+    """Scores compare with ``evaluate``'s: a sweep on ``--goal-reward progress`` scores its
+    members with the paper's reward (another trainer), not with the one it trains on."""
+    config = TrainConfig.from_dict({"task": "goal", "policy": {"kind": "cnn"}, "max_steps": 100,
+                                    "goal_reward": "progress",
+                                    "ars": {"directions": 2, "top": 1, "episodes": 1}})
+    trainer = trainer_for(config)
+    assert trainer.task.config.goal_reward == "progress"
+    state = trainer.initial_state(0)
+    team = members.Members([config], [tmp_path / "m"], trainer, members.stack([state]), [None])
+    scored_on = []
+
+    def recording(scorer, episodes, seed):
+        scored_on.append(scorer.task.config.goal_reward)
+        raise StopIteration
+    monkeypatch.setattr(members, "score_program", recording)
+    with pytest.raises(StopIteration):
+        members.score_members(team, 2)
+    assert scored_on == ["paper"]
+
+
 def test_search_runs_trials_and_keeps_the_best(tmp_path):
     """The GP proposes within a space of one shape, so every trial reuses the sweep program."""
     out = sweep_cli(tmp_path / "search", "--search", "2", "--directions-range", "2", "2",

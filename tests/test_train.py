@@ -173,6 +173,28 @@ def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):
     assert checkpoints.restore(kept)["obs"]["mean"].tobytes() == source_stats["mean"].tobytes()
 
 
+def test_a_run_from_another_runs_checkpoint_starts_at_its_policy_and_trains_as_told(runs,
+                                                                                  tmp_path):
+    source = checkpoints.restore(runs["cliff"])
+    steps_before = sorted(p.name for p in (runs["cliff"] / "checkpoints").iterdir())
+    branch = train_cli(tmp_path / "branch", "--task", "cliff", "--seed", "5", "--init-from",
+                       str(runs["cliff"] / "checkpoints" / "1"), "--ll-from", str(runs["cliff"]))
+    start = checkpoints.restore(branch, 0)
+    one = checkpoints.restore(runs["cliff"], 1)
+    assert flat(start["params"]).tobytes() == flat(one["params"]).tobytes()
+    assert start["obs"]["mean"].tobytes() == one["obs"]["mean"].tobytes()
+    assert int(start["iteration"]) == 0
+    after = params_of(branch)  # its own flags: the LL loaded by --ll-from stays frozen
+    assert flat(after["low"]).tobytes() == flat(one["params"]["low"]).tobytes()
+    assert not np.array_equal(flat(after["high"]), flat(one["params"]["high"]))
+    assert sorted(p.name for p in (runs["cliff"] / "checkpoints").iterdir()) == steps_before
+    assert flat(params_of(runs["cliff"])).tobytes() == flat(source["params"]).tobytes()
+    wide = error_of(train.main, ["--run-dir", str(tmp_path / "wide"), "--latent-dim", "4",
+                                 "--init-from", str(runs["cliff"])])
+    assert f"--init-from {runs['cliff']}: layer high/" in wide and "in the checkpoint but" in wide
+    assert not (tmp_path / "wide").exists()
+
+
 def test_tg_turn_widens_a_transferred_ll_by_a_zero_turn_column_and_trains_it(runs, tmp_path):
     source = params_of(runs["cliff"])["low"]["kernel"]
     turned = train_cli(tmp_path / "turned", "--task", "cliff", "--seed", "5", "--ll-from",
@@ -398,6 +420,11 @@ INVALID_TRAIN = [
     (["--task", "goal", "--pillars", "-1"], "--pillars -1 must not be negative"),
     (["--task", "goal", "--pillars", "500"], "500 pillars 1.2 m apart do not fit the 13.0 m"),
     (["--task", "maze", "--goal-distance", "2"], "only goal finding has a goal, not maze"),
+    (["--task", "maze", "--goal-reward", "progress"], "only goal finding has a goal, not maze"),
+    (["--task", "maze", "--ll-from", "cliff", "--hl-start", "free-space", "--init-from", "maze"],
+     "--init-from maze gives the HL; leave out --hl-start free-space"),
+    (["--init-from", "cliff", "--latent-active", "1"], "takes every weight as saved; leave out"),
+    (["--init-from", "nowhere"], "--init-from nowhere does not exist; give a run directory"),
     (["--task", "goal", "--goal-distance", "2"], "draws goals in the open arena; add --pillars 0"),
     (["--task", "goal", "--pillars", "0", "--goal-distance", "9"], "must lie in (0, 5.5]"),
     (["--policy", "cnn", "--ll-from", "somewhere"], "the cnn policy has none"),
@@ -479,3 +506,12 @@ def test_a_near_goal_run_keeps_its_goals_in_the_open_and_meets_corners_among_pil
     among = near.on("goal", pillars=40)
     assert among.config.goal_distance is None and among.config.pillars == 40
     assert among.trainer.task.config.goal_distance is None
+
+
+def test_a_run_on_the_progress_reward_trains_on_it_and_is_scored_on_the_papers(runs):
+    from pixels2legs.learn.evaluation import Evaluation
+    scored = Evaluation(str(runs["goal"]))
+    scored.config = dataclasses.replace(scored.config, goal_reward="progress")
+    assert trainer.Trainer(scored.config).task.config.goal_reward == "progress"
+    assert scored.config.program != dataclasses.replace(scored.config, goal_reward="paper").program
+    assert scored.on("goal").trainer.task.config.goal_reward == "paper"

@@ -5,10 +5,14 @@
 # it is copied to $OUT. env: RUN (required; carry it in experiments/work/), MINUTES, TRAIN_S,
 # SCORE_S, EPISODES, PILLARS, LOG (the training log's name in $OUT, default resume), FROM (the
 # run's committed copy, `experiments/keep_run.py`'s DEST: copied to RUN where RUN is missing, as
-# in a new checkout)
+# in a new checkout), START (train flags that begin RUN where it is missing and FROM is not
+# given, split on spaces, e.g. a branch with --init-from CHECKPOINT; the call then trains it on)
 source experiments/gpu/common.sh
 if [ -n "$FROM" ] && [ ! -d "$RUN" ]; then
   mkdir -p "$(dirname "$RUN")" && cp -r "$FROM" "$RUN" && echo "resuming $RUN from $FROM"
+fi
+if [ -n "$START" ] && [ ! -d "$RUN" ]; then  # its checkpoint 0, then the resume below trains it
+  python3 -m pixels2legs.train $START --run-dir "$RUN" --iterations 0 2>&1 | quiet | tail -3
 fi
 [ -d "${RUN:?set RUN to a run directory}" ] || { echo "no run directory $RUN" >&2; exit 1; }
 timeout ${TRAIN_S:-420} python3 -m pixels2legs.train --resume "$RUN" --iterations 2000 \

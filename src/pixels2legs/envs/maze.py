@@ -15,7 +15,10 @@ Maze traversal reward: f(|x(t)| - |x(t-1)|), moving away from the origin.
 Goal finding: the goal is one of the corners (``goal_inset`` m in from the walls), drawn per
 episode; reward w f(|x(t-1) - g| - |x(t) - g|) + (1 - w) f(|x(t)| - |x(t-1)|) with
 w = |x(t)| / |g| clipped to [0, 1] (past |g| the paper's formula would make the traversal term
-negative). The episode ends with success within ``goal_radius`` m of the goal. With
+negative). ``goal_reward="progress"`` (an option, not the paper's) holds w at 1, so the
+reward is the progress towards the goal from the first step: the paper's w pays for walking away
+from the start in any direction while near it, where a goal behind asks for a turn.
+The episode ends with success within ``goal_radius`` m of the goal. With
 ``goal_distance`` (an option for the open arena, not the paper's) the goal lies that far from the
 start in a uniformly drawn direction instead: near goals all around ask the LL to turn both ways.
 HL task input (``task_frame``): "world", the default, is (x, y, cos yaw, sin yaw) with x, y the
@@ -42,6 +45,7 @@ from pixels2legs.envs.world import Reason, World
 
 
 TASK_FRAMES = ("world", "robot")
+GOAL_REWARDS = ("paper", "progress")  # goal finding's weight w: |x(t)| / |g|, or 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,11 +65,13 @@ class MazeConfig:
     max_steps: int = world.MAX_STEPS
     camera: camera.CameraConfig = camera.CameraConfig(pitch_deg=0.0)
     task_frame: str = "world"  # axes of the HL's task input: "world" or "robot"
+    goal_reward: str = "paper"  # goal finding's weight on the goal term: one of GOAL_REWARDS
 
     def __post_init__(self):
-        if self.task_frame not in TASK_FRAMES:
-            raise ValueError(f"task frame {self.task_frame!r} is not one of "
-                             f"{', '.join(TASK_FRAMES)}")
+        for name, value, choices in (("task frame", self.task_frame, TASK_FRAMES),
+                                     ("goal reward", self.goal_reward, GOAL_REWARDS)):
+            if value not in choices:
+                raise ValueError(f"{name} {value!r} is not one of {', '.join(choices)}")
         area = (self.arena - self.pillar_size) ** 2
         packed = self.num_pillars * math.pi * (self.min_spacing / 2) ** 2
         if packed > 0.4 * area:  # dart throwing stalls near a packing fraction of 0.55
@@ -259,10 +265,17 @@ class Goal(Maze):
     def origin(self, w: World):
         return w.goal
 
+    def goal_weight(self, after, w: World) -> jax.Array:
+        """w, the goal term's share of the reward: the paper's |x(t)| / |g| (clipped to [0, 1]),
+        or 1 with ``goal_reward="progress"``."""
+        if self.config.goal_reward == "progress":
+            return jnp.ones(())
+        return jnp.clip(jnp.linalg.norm(robot.trunk_xy(after)) / jnp.linalg.norm(w.goal), 0, 1)
+
     def reward(self, before, after, w):
         d0 = jnp.linalg.norm(robot.trunk_xy(before) - w.goal)
         d1 = jnp.linalg.norm(robot.trunk_xy(after) - w.goal)
-        weight = jnp.clip(jnp.linalg.norm(robot.trunk_xy(after)) / jnp.linalg.norm(w.goal), 0, 1)
+        weight = self.goal_weight(after, w)
         return weight * world.capped(d0 - d1) + (1 - weight) * self.traversal_reward(before, after)
 
     def termination(self, data, w):

@@ -48,7 +48,8 @@ class Evaluation:
         """This policy on ``task`` with episodes of ``max_steps`` LL steps among ``pillars``
         pillars (each defaulting to the checkpoint's own); refuses a task the policy's inputs
         do not fit. A run trained on near goals (``goal_distance``) keeps them in the open
-        arena; among pillars its goals are the corners."""
+        arena; among pillars its goals are the corners. Goal finding is scored with the paper's
+        reward, whatever reward the run trained on (``goal_reward``)."""
         own = self.config
         task = task or own.task
         maze_like = has_task_frame(task)  # the check below says why these fall back
@@ -58,7 +59,7 @@ class Evaluation:
         config = dataclasses.replace(own, task=task, max_steps=max_steps or own.max_steps,
                                      task_frame=own.task_frame if maze_like else "world",
                                      hl_start=own.hl_start if maze_like else "fresh",
-                                     pillars=pillars, goal_distance=near_goals)
+                                     pillars=pillars, goal_distance=near_goals).scoring
         if config == own:
             return self
         moved = copy.copy(self)

@@ -319,7 +319,10 @@ def score_members(members: Members, episodes: int, seed: int = evaluation.EVALUA
     theta = jnp.concatenate([members.states.theta, start.theta])
     obs = jax.tree.map(lambda a, b: jnp.concatenate([a, b]), members.states.obs, start.obs)
     theta, obs = members.trainer.replicated((theta, obs))
-    results = jax.device_get(score_program(members.trainer, episodes, seed)(theta, obs))
+    scorer = members.trainer
+    if members.configs[0].scoring.program != scorer.config.program:  # another reward trained
+        scorer = trainer_for(members.configs[0].scoring)
+    results = jax.device_get(score_program(scorer, episodes, seed)(theta, obs))
     task, count = members.configs[0].task, len(members.configs)
     summaries = [evaluation.summarize(task, member(results, i))
                  for i in range(count + len(starts))]

@@ -101,6 +101,15 @@ def flags() -> list[Flag]:
                "the start in a random direction instead of a corner, so the LL learns to turn "
                "both ways (a first stage for --ll-from; not the paper's)"),
           optional=True),
+        F("--goal-reward", ("goal_reward",),
+          dict(choices=maze.GOAL_REWARDS, help="goal finding's reward: paper, w = |x| / |g| "
+               "mixing progress to the goal with walking away from the start; progress, w = 1, "
+               "the progress to the goal alone from the first step (not the paper's; evaluate "
+               "still scores the paper's)")),
+        F("--init-from", ("init_from",),
+          dict(metavar="CHECKPOINT", help="start from this run's (or checkpoint's, or shipped "
+               "policy's) whole policy and input statistics instead of a fresh one; this run's "
+               "own flags say what trains and how (e.g. another --goal-reward)"), _optional_str),
         F("--hl-start", ("hl_start",),
           dict(choices=hl_rule.HL_STARTS, help="fresh: a random HL (the paper's); free-space "
                "(maze tasks, with --ll-from): the HL cloned from a hand-written rule that turns "

@@ -1,6 +1,7 @@
 """Training runs on disk: a run directory started from a config or continued from its last
-checkpoint, the state a run starts from (a fresh policy, or one with a transferred LL), and the
-loop that iterates, logs and checkpoints it (``pixels2legs.apps.train`` is its command line)."""
+checkpoint, the state a run starts from (a fresh policy, one with a transferred LL, or another
+run's checkpoint under a new config), and the loop that iterates, logs and checkpoints it
+(``pixels2legs.apps.train`` is its command line)."""
 
 from __future__ import annotations
 
@@ -77,7 +78,9 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
                 run_dir: Path | None = None) -> ars.ARSState:
     """The state a run starts from: a new policy, or one with the ``--ll-from`` LL (and with
     ``--hl-start free-space``, an HL cloned from the free-space rule, whose report goes to
-    ``run_dir/hl_start.json``)."""
+    ``run_dir/hl_start.json``); with ``--init-from``, that checkpoint's policy."""
+    if config.init_from is not None:
+        return init_state(config, trainer)
     if config.ll_from is None:
         return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
                                      latent_active=config.policy.latent_active)
@@ -168,19 +171,38 @@ def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.Poli
     return {**low, "kernel": jnp.pad(kernel, ((0, 0), (0, target.ll_outputs - kernel.shape[1])))}
 
 
+def init_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
+    """The state a run of ``config`` would start from, with the weights and input statistics of
+    ``config.init_from`` in place of its own: the run's config still says what trains, with what
+    noise, and which statistics stay fixed. Its key, iteration and step state start afresh."""
+    _, params, stats = policy_source(config.init_from, "--init-from")
+    checkpoints.check_params(params, trainer.template, f"--init-from {config.init_from}")
+    base = (transfer_state(config, trainer) if config.ll_from is not None else
+            trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale))
+    return base.replace(theta=trainer.ravel(params),
+                        obs=jax.tree.map(jnp.asarray, stats))
+
+
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
     """(config, LL parameters, observation statistics) of a checkpoint or shipped policy."""
-    if pretrained.is_shipped(ll_from):
-        shipped = pretrained.load(ll_from)
-        return shipped.config, shipped.params["low"], shipped.obs
-    if not Path(ll_from).exists():
+    source, params, stats = policy_source(ll_from, "--ll-from")
+    return source, params["low"], stats
+
+
+def policy_source(path: str, flag: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
+    """(config, parameters, observation statistics) of a checkpoint or shipped policy named by
+    ``flag``, refused in one line where there is none."""
+    if pretrained.is_shipped(path):
+        shipped = pretrained.load(path)
+        return shipped.config, shipped.params, shipped.obs
+    if not Path(path).exists():
         raise checkpoints.CheckpointError(
-            f"--ll-from {ll_from} does not exist; give a run directory or checkpoint written by "
+            f"{flag} {path} does not exist; give a run directory or checkpoint written by "
             f"pixels2legs.train, or a shipped policy: {', '.join(pretrained.names())}")
-    source_dir, iteration = checkpoints.run_dir_of(ll_from)
+    source_dir, iteration = checkpoints.run_dir_of(path)
     source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
     tree = checkpoints.restore(source_dir, iteration)
-    return source, tree["params"]["low"], ars.RunningStats(**tree["obs"])
+    return source, tree["params"], ars.RunningStats(**tree["obs"])
 
 
 def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:

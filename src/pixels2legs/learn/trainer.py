@@ -24,7 +24,7 @@ from flax import struct
 from jax.flatten_util import ravel_pytree
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from pixels2legs.envs import tasks, world
+from pixels2legs.envs import maze, tasks, world
 from pixels2legs.learn import (ars, curriculum, hl_rule, optimizers, policy, rollout,
                                xla_options)
 from pixels2legs.envs.world import Reason
@@ -50,6 +50,8 @@ class TrainConfig:
     hl_start: str = "fresh"  # how the HL starts: one of hl_rule.HL_STARTS
     pillars: int | None = None  # pillars in a maze task's arena (None: the task's own)
     goal_distance: float | None = None  # goal finding: goals this far off, any direction
+    goal_reward: str = "paper"  # goal finding's reward weight w: one of maze.GOAL_REWARDS
+    init_from: str | None = None  # checkpoint whose whole policy and statistics the run starts at
 
     def __post_init__(self):
         if self.task not in tasks.names():
@@ -66,7 +68,8 @@ class TrainConfig:
             if value < least:
                 raise ValueError(f"{name} {value} must be at least {least}")
         self._check_pillars()
-        self._check_goal_distance()
+        self._check_goal()
+        self._check_init_from()
         if self.finetune_ll and self.ll_from is None:
             raise ValueError("--finetune-ll needs --ll-from CHECKPOINT")
         if self.keep_ll_stats and not self.finetune_ll:
@@ -85,7 +88,13 @@ class TrainConfig:
         if self.pillars < 0:
             raise ValueError(f"--pillars {self.pillars} must not be negative (0: an open arena)")
 
-    def _check_goal_distance(self) -> None:
+    def _check_goal(self) -> None:
+        if self.goal_reward not in maze.GOAL_REWARDS:
+            raise ValueError(f"--goal-reward {self.goal_reward!r} is not one of "
+                             f"{', '.join(maze.GOAL_REWARDS)}")
+        if self.goal_reward != "paper" and self.task != "goal":
+            raise ValueError(f"--goal-reward {self.goal_reward}: only goal finding has a goal, "
+                             f"not {self.task}; leave --goal-reward out")
         if self.goal_distance is None:
             return
         if self.task != "goal":
@@ -94,6 +103,16 @@ class TrainConfig:
         if self.pillars != 0:
             raise ValueError(f"--goal-distance {self.goal_distance} draws goals in the open "
                              "arena; add --pillars 0")
+
+    def _check_init_from(self) -> None:
+        if self.init_from is None:
+            return
+        if self.hl_start != "fresh":
+            raise ValueError(f"--init-from {self.init_from} gives the HL; leave out --hl-start "
+                             f"{self.hl_start}")
+        if self.policy.latent_active is not None:
+            raise ValueError(f"--init-from {self.init_from} takes every weight as saved; leave "
+                             "out --latent-active")
 
     def _check_ll_noise_scale(self) -> None:
         if not 0 < self.ll_noise_scale < float("inf"):
@@ -123,7 +142,7 @@ class TrainConfig:
 
     # the parts of a config that shape the compiled program
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
-                      "task_frame", "pillars", "goal_distance")
+                      "task_frame", "pillars", "goal_distance", "goal_reward")
 
     @property
     def program(self) -> tuple:
@@ -137,6 +156,12 @@ class TrainConfig:
     def program_config(self) -> TrainConfig:
         """This config with every field that does not shape the program at its default."""
         return TrainConfig(**dict(zip(self.PROGRAM_FIELDS, self.program)))
+
+    @property
+    def scoring(self) -> TrainConfig:
+        """This config as its policies are scored (``evaluate``, a sweep's scores): on the
+        paper's reward, whatever reward it trains on."""
+        return dataclasses.replace(self, goal_reward="paper")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -170,20 +195,21 @@ def has_task_frame(name: str) -> bool:
     return hasattr(tasks.default_config(name), "task_frame")
 
 
-def make_task(name: str, policy_config: policy.PolicyConfig, max_steps: int,
-              task_frame: str = "world", pillars: int | None = None,
-              goal_distance: float | None = None) -> tasks.Task:
-    """The task with its episode length, the camera resolution the policy reads and, where it
-    has a task input, that input's frame, the number of pillars (None: the task's own) and
-    goal finding's goal distance (None: the corners)."""
+def make_task(config: TrainConfig) -> tasks.Task:
+    """The config's task with its episode length, the camera resolution the policy reads and,
+    where it has a task input, that input's frame, the number of pillars (None: the task's
+    own), and goal finding's goal distance (None: the corners) and reward."""
+    name = config.task
     cam = dataclasses.replace(tasks.default_config(name).camera,
-                              resolution=policy_config.resolution)
-    maze_settings = {"task_frame": task_frame} if has_task_frame(name) else {}
-    if pillars is not None:
-        maze_settings["num_pillars"] = pillars
-    if goal_distance is not None:
-        maze_settings["goal_distance"] = goal_distance
-    return tasks.make(name, max_steps=max_steps, camera=cam, **maze_settings)
+                              resolution=config.policy.resolution)
+    maze_settings = {"task_frame": config.task_frame} if has_task_frame(name) else {}
+    if config.pillars is not None:
+        maze_settings["num_pillars"] = config.pillars
+    if config.goal_distance is not None:
+        maze_settings["goal_distance"] = config.goal_distance
+    if config.goal_reward != "paper":
+        maze_settings["goal_reward"] = config.goal_reward
+    return tasks.make(name, max_steps=config.max_steps, camera=cam, **maze_settings)
 
 
 class Trainer:
@@ -198,8 +224,7 @@ class Trainer:
                  devices: int | None = None, xla: str = xla_options.DEFAULT):
         self.config = config
         self.compiler_options = xla_options.compiler_options(xla)
-        self.task = make_task(config.task, config.policy, config.max_steps, config.task_frame,
-                              config.pillars, config.goal_distance)
+        self.task = make_task(config)
         self.policy = policy.Policy(config.policy, self.task.task_obs_dim)
         self.hierarchy = hierarchy_type(self.task, self.policy, config.schedule)
         self.strategy = optimizers.make(config.ars)
