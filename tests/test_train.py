@@ -189,6 +189,13 @@ def test_a_run_from_another_runs_checkpoint_starts_at_its_policy_and_trains_as_t
     assert not np.array_equal(flat(after["high"]), flat(one["params"]["high"]))
     assert sorted(p.name for p in (runs["cliff"] / "checkpoints").iterdir()) == steps_before
     assert flat(params_of(runs["cliff"])).tobytes() == flat(source["params"]).tobytes()
+    # statistics fixed in the checkpoint (here by the frozen LL) stay fixed in a branch of it,
+    # whose LL now trains
+    again = train_cli(tmp_path / "again", "--task", "cliff", "--seed", "6", "--init-from",
+                      str(branch))
+    assert bool(np.all(checkpoints.restore(again, 0)["obs_frozen"]))
+    assert checkpoints.restore(again)["obs"]["mean"].tobytes() == one["obs"]["mean"].tobytes()
+    assert not np.array_equal(flat(params_of(again)["low"]), flat(one["params"]["low"]))
     wide = error_of(train.main, ["--run-dir", str(tmp_path / "wide"), "--latent-dim", "4",
                                  "--init-from", str(runs["cliff"])])
     assert f"--init-from {runs['cliff']}: layer high/" in wide and "in the checkpoint but" in wide

@@ -173,28 +173,31 @@ def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.Poli
 
 def init_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
     """The state a run of ``config`` would start from, with the weights and input statistics of
-    ``config.init_from`` in place of its own: the run's config still says what trains, with what
-    noise, and which statistics stay fixed. Its key, iteration and step state start afresh."""
-    _, params, stats = policy_source(config.init_from, "--init-from")
+    ``config.init_from`` in place of its own: the run's config still says what trains and with
+    what noise. Statistics fixed in the checkpoint stay fixed (a cloned HL's task inputs), as do
+    those the config fixes. Its key, iteration and step state start afresh."""
+    _, params, stats, frozen = policy_source(config.init_from, "--init-from")
     checkpoints.check_params(params, trainer.template, f"--init-from {config.init_from}")
     base = (transfer_state(config, trainer) if config.ll_from is not None else
             trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale))
-    return base.replace(theta=trainer.ravel(params),
-                        obs=jax.tree.map(jnp.asarray, stats))
+    return base.replace(theta=trainer.ravel(params), obs=jax.tree.map(jnp.asarray, stats),
+                        obs_frozen=base.obs_frozen | frozen)
 
 
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
     """(config, LL parameters, observation statistics) of a checkpoint or shipped policy."""
-    source, params, stats = policy_source(ll_from, "--ll-from")
+    source, params, stats, _ = policy_source(ll_from, "--ll-from")
     return source, params["low"], stats
 
 
-def policy_source(path: str, flag: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
-    """(config, parameters, observation statistics) of a checkpoint or shipped policy named by
-    ``flag``, refused in one line where there is none."""
+def policy_source(path: str, flag: str) -> tuple[TrainConfig, dict, ars.RunningStats, jax.Array]:
+    """(config, parameters, observation statistics, which of them stay fixed) of a checkpoint
+    or shipped policy named by ``flag`` (a shipped policy fixes none), refused in one line where
+    there is none."""
     if pretrained.is_shipped(path):
         shipped = pretrained.load(path)
-        return shipped.config, shipped.params, shipped.obs
+        return (shipped.config, shipped.params, shipped.obs,
+                jnp.zeros(jnp.shape(shipped.obs.mean), bool))
     if not Path(path).exists():
         raise checkpoints.CheckpointError(
             f"{flag} {path} does not exist; give a run directory or checkpoint written by "
@@ -202,7 +205,8 @@ def policy_source(path: str, flag: str) -> tuple[TrainConfig, dict, ars.RunningS
     source_dir, iteration = checkpoints.run_dir_of(path)
     source = TrainConfig.from_dict(checkpoints.load_config_dict(source_dir))
     tree = checkpoints.restore(source_dir, iteration)
-    return source, tree["params"], ars.RunningStats(**tree["obs"])
+    return (source, tree["params"], ars.RunningStats(**tree["obs"]),
+            jnp.asarray(tree["obs_frozen"], bool))
 
 
 def train(run: Run, quiet: bool = False, minutes: float | None = None) -> ars.ARSState:
