@@ -79,12 +79,13 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
     """The state a run starts from: a new policy, or one with the ``--ll-from`` LL (and with
     ``--hl-start free-space``, an HL cloned from the free-space rule, whose report goes to
     ``run_dir/hl_start.json``); with ``--init-from``, that checkpoint's policy."""
-    if config.init_from is not None:
-        return init_state(config, trainer)
     if config.ll_from is None:
-        return trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
-                                     latent_active=config.policy.latent_active)
-    state = transfer_state(config, trainer)
+        state = trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
+                                      latent_active=config.policy.latent_active)
+    else:
+        state = transfer_state(config, trainer)
+    if config.init_from is not None:  # no --hl-start then (TrainConfig refuses one)
+        return with_policy_of(config.init_from, state, trainer)
     if config.hl_start == "free-space":
         saved = saved_start(run_dir, state) if run_dir is not None else None
         if saved is not None:
@@ -171,17 +172,15 @@ def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.Poli
     return {**low, "kernel": jnp.pad(kernel, ((0, 0), (0, target.ll_outputs - kernel.shape[1])))}
 
 
-def init_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
-    """The state a run of ``config`` would start from, with the weights and input statistics of
-    ``config.init_from`` in place of its own: the run's config still says what trains and with
-    what noise. Statistics fixed in the checkpoint stay fixed (a cloned HL's task inputs), as do
-    those the config fixes. Its key, iteration and step state start afresh."""
-    _, params, stats, frozen = policy_source(config.init_from, "--init-from")
-    checkpoints.check_params(params, trainer.template, f"--init-from {config.init_from}")
-    base = (transfer_state(config, trainer) if config.ll_from is not None else
-            trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale))
-    return base.replace(theta=trainer.ravel(params), obs=jax.tree.map(jnp.asarray, stats),
-                        obs_frozen=base.obs_frozen | frozen)
+def with_policy_of(init_from: str, state: ars.ARSState, trainer: Trainer) -> ars.ARSState:
+    """``state`` (what the run's config starts from: what trains, with what noise) with the
+    weights and input statistics of ``init_from``. Statistics fixed in the checkpoint stay fixed
+    (a cloned HL's task inputs), as do those the config fixes; key, iteration and step state
+    are the run's own fresh ones."""
+    _, params, stats, frozen = policy_source(init_from, "--init-from")
+    checkpoints.check_params(params, trainer.template, f"--init-from {init_from}")
+    return state.replace(theta=trainer.ravel(params), obs=jax.tree.map(jnp.asarray, stats),
+                         obs_frozen=state.obs_frozen | frozen)
 
 
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
