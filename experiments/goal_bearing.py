@@ -4,7 +4,7 @@ line to the goal is clear?
     python experiments/goal_bearing.py CHECKPOINT [--episodes 64] [--pillars 40]
 
 Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
-JSON line: success and collisions in five bins of the goal's bearing from the start heading
+JSON line: success, collisions and mean return (the paper's reward) in five bins of the goal's bearing from the start heading
 (behind to the right, right, ahead, left, behind to the left), and success where the straight
 line from the start to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
 """
@@ -41,14 +41,16 @@ def line_clear(goals, pillars, pillar_half: float, goal_radius: float, strip: fl
     return ~np.any(reach & (aside < strip / 2 + pillar_half), axis=1)
 
 
-def breakdown(reasons, bearings, clear) -> dict:
-    """Episodes, success and collisions per bearing bin, and success by the line's clearance."""
+def breakdown(reasons, returns, bearings, clear) -> dict:
+    """Episodes, success, collisions and mean return per bearing bin, and success by the line's
+    clearance."""
     goal, hit = reasons == Reason.GOAL, reasons == Reason.COLLISION
     out = {}
     for name, low, high in BINS:
         inside = (bearings >= low) & ((bearings < high) | (high == math.pi))
         out[name] = {"episodes": int(inside.sum()), "success": int((goal & inside).sum()),
-                     "collisions": int((hit & inside).sum())}
+                     "collisions": int((hit & inside).sum()),
+                     "return": round(float(returns[inside].mean()), 3) if inside.any() else None}
     for name, mask in (("line clear", clear), ("line blocked", ~clear)):
         out[name] = {"episodes": int(mask.sum()), "success": int((goal & mask).sum())}
     return out
@@ -68,9 +70,10 @@ def main(argv=None) -> None:
     episodes = Evaluation(args.checkpoint).on("goal", pillars=args.pillars).run(
         args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
+    returns = np.asarray(episodes.returns).reshape(-1)
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
                       "episodes": args.episodes,
-                      **breakdown(reasons, start_bearings(goals, yaws), clear)}))
+                      **breakdown(reasons, returns, start_bearings(goals, yaws), clear)}))
 
 
 if __name__ == "__main__":

@@ -334,8 +334,10 @@ def test_the_goal_breakdown_bins_start_bearings_and_finds_blocked_lines():
     clear = goal_bearing.line_clear(goals, pillars, 0.2, 0.5, 0.4)
     assert clear.tolist() == [False, True, False]
     reasons = np.array([Reason.GOAL, Reason.COLLISION, Reason.GOAL])
-    out = goal_bearing.breakdown(reasons, bearings, clear)
-    assert out["ahead"] == {"episodes": 1, "success": 1, "collisions": 0}
+    out = goal_bearing.breakdown(reasons, np.array([9.0, -1.0, 3.0]), bearings, clear)
+    assert out["ahead"] == {"episodes": 1, "success": 1, "collisions": 0, "return": 9.0}
+    assert out["left"]["return"] is None  # an empty bin has no mean
+    assert out["left behind"]["return"] == 1.0  # the mean of -1 and 3
     behind = out["left behind"]["episodes"] + out["right behind"]["episodes"]
     assert behind == 2 and out["left behind"]["success"] == 1  # 3 pi / 4 is behind, to the left
     assert out["line clear"] == {"episodes": 1, "success": 0}
