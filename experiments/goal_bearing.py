@@ -2,11 +2,13 @@
 line to the goal is clear?
 
     python experiments/goal_bearing.py CHECKPOINT [--episodes 64] [--pillars 40]
+        [--goal-reward paper]
 
 Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
-JSON line: success, collisions and mean return (the paper's reward) in five bins of the goal's bearing from the start heading
-(behind to the right, right, ahead, left, behind to the left), and success where the straight
-line from the start to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
+JSON line: success, collisions and mean return (the paper's reward unless ``--goal-reward``
+names another) in five bins of the goal's bearing from the start heading (behind to the right,
+right, ahead, left, behind to the left), and success where the straight line from the start to
+the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import math
 import numpy as np
 
 import goal_paths
+from pixels2legs.envs import maze
 from pixels2legs.envs.world import Reason
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
 
@@ -62,17 +65,20 @@ def main(argv=None) -> None:
     parser.add_argument("--episodes", type=int, default=64)
     parser.add_argument("--pillars", type=int, default=40)
     parser.add_argument("--strip", type=float, default=0.4, help="m, the robot's width")
+    parser.add_argument("--goal-reward", choices=maze.GOAL_REWARDS, default="paper",
+                        help="the reward the returns are counted in")
     args = parser.parse_args(argv)
     task, worlds, yaws = goal_paths.evaluation_worlds(args.pillars, args.episodes)
     goals = np.asarray(worlds.goal)[:, :2]
     clear = line_clear(goals, np.asarray(worlds.geom_pos[:, task.pillars, :2]),
                        task.config.pillar_size / 2, task.config.goal_radius, args.strip)
-    episodes = Evaluation(args.checkpoint).on("goal", pillars=args.pillars).run(
-        args.episodes, EVALUATION_SEED)
+    scored = Evaluation(args.checkpoint).on("goal", pillars=args.pillars,
+                                            goal_reward=args.goal_reward)
+    episodes = scored.run(args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
     returns = np.asarray(episodes.returns).reshape(-1)
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
-                      "episodes": args.episodes,
+                      "goal_reward": args.goal_reward, "episodes": args.episodes,
                       **breakdown(reasons, returns, start_bearings(goals, yaws), clear)}))
 
 

@@ -522,3 +522,6 @@ def test_a_run_on_the_progress_reward_trains_on_it_and_is_scored_on_the_papers(r
     assert trainer.Trainer(scored.config).task.config.goal_reward == "progress"
     assert scored.config.program != dataclasses.replace(scored.config, goal_reward="paper").program
     assert scored.on("goal").trainer.task.config.goal_reward == "paper"
+    paper_run = Evaluation(str(runs["goal"]))  # and any run is scored on a reward named
+    assert paper_run.on("goal", goal_reward="progress").trainer.task.config.goal_reward == \
+        "progress"

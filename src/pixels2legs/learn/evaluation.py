@@ -44,12 +44,12 @@ class Evaluation:
         self.normalizer = ars.normalizer(obs)
 
     def on(self, task: str | None = None, max_steps: int | None = None,
-           pillars: int | None = None) -> Evaluation:
+           pillars: int | None = None, goal_reward: str | None = None) -> Evaluation:
         """This policy on ``task`` with episodes of ``max_steps`` LL steps among ``pillars``
         pillars (each defaulting to the checkpoint's own); refuses a task the policy's inputs
         do not fit. A run trained on near goals (``goal_distance``) keeps them in the open
         arena; among pillars its goals are the corners. Goal finding is scored with the paper's
-        reward, whatever reward the run trained on (``goal_reward``)."""
+        reward, whatever reward the run trained on, unless ``goal_reward`` names another."""
         own = self.config
         task = task or own.task
         maze_like = has_task_frame(task)  # the check below says why these fall back
@@ -60,6 +60,8 @@ class Evaluation:
                                      task_frame=own.task_frame if maze_like else "world",
                                      hl_start=own.hl_start if maze_like else "fresh",
                                      pillars=pillars, goal_distance=near_goals).scoring
+        if goal_reward is not None:
+            config = dataclasses.replace(config, goal_reward=goal_reward)
         if config == own:
             return self
         moved = copy.copy(self)
