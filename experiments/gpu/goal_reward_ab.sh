@@ -14,6 +14,6 @@ for REWARD in progress paper; do
   KEPT=experiments/results/solve/gpu-goal-$REWARD-132/run
   [ -d "$KEPT" ] || KEPT=
   RUN=experiments/work/runs/goal-$REWARD-132 FROM=$KEPT LOG=$REWARD SCORE_S=1 \
-    START="$(echo $FLAGS) --goal-reward $REWARD $EXTRA" MINUTES=${MINUTES:-3.4} \
+    START="$FLAGS --goal-reward $REWARD $EXTRA" MINUTES=${MINUTES:-3.4} \
     TRAIN_S=${TRAIN_S:-265} bash experiments/gpu/resume.sh
 done
