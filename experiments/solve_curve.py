@@ -45,6 +45,11 @@ def seed_prefix(path: Path) -> str:
     return "" if seed is None else f"seed {int(seed)}: "
 
 
+def run_name(run_dir: Path) -> str:
+    """A run's name for a legend: a kept copy's folder (``NAME/run``) names it, else its own."""
+    return run_dir.parent.name if run_dir.name == "run" else run_dir.name
+
+
 def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
          also: tuple[Path, ...] = ()) -> None:
     key, goal = THRESHOLDS[task]
@@ -55,7 +60,8 @@ def draw(run_dir: Path, evaluations: list[Path], task: str, out: Path,
     axis.plot(seconds / 60.0, returns, label=f"population's {name} (training)")
     for other in also:
         seconds, returns = figures.curve(other, x="seconds", y=column)
-        axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6, label=f"another run: {other.name}")
+        axis.plot(seconds / 60.0, returns, lw=0.8, alpha=0.6,
+                  label=f"another run: {run_name(other)}")
     labelled = set()
     for path in evaluations:
         iteration, value, episodes = evaluation_point(path, key)

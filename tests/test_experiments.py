@@ -210,6 +210,8 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     assert solve_curve.seed_prefix(tmp_path / "cliff.json") == ""
     (tmp_path / "member.json").write_text(json.dumps({"iteration": 2, "seed": 1.0}))
     assert solve_curve.seed_prefix(tmp_path / "member.json") == "seed 1: "
+    assert solve_curve.run_name(tmp_path / "gpu-goal-paper-132" / "run") == "gpu-goal-paper-132"
+    assert solve_curve.run_name(tmp_path / "goal-paper-132") == "goal-paper-132"
     solve_curve.main([str(tmp_path), str(tmp_path / "cliff.json"), "--out",
                       str(tmp_path / "curve.png"), "--also", str(tmp_path)])
     assert (tmp_path / "curve.png").stat().st_size > 0
