@@ -10,7 +10,9 @@ library versions of its training (the run's ``summary.json``), its iterations an
 minutes (the sum of ``progress.csv``'s iteration seconds, compilations apart; a ``--hl-start
 free-space`` run adds its ``hl_start.json``, the clone's seconds among them) and the
 evaluation of this call on ``--episodes`` fresh worlds (``EVALUATION_SEED``), with the card and
-date it ran on. It refuses a policy that does not meet its task's threshold unless ``--force``.
+date it ran on. A run begun ``--init-from`` another run's checkpoint adds that run's record
+(``began_from``, read where the path points from here) and the whole chain's iterations and
+minutes. It refuses a policy that does not meet its task's threshold unless ``--force``.
 """
 
 from __future__ import annotations
@@ -41,7 +43,28 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
     hl_start = run_dir / runs.HL_START_FILE
     if hl_start.is_file():  # --hl-start free-space: the clone's seconds are not an iteration's
         record["hl_start"] = json.loads(hl_start.read_text())
+    source = checkpoints.load_config_dict(run_dir).get("init_from")
+    if source and not pretrained.is_shipped(source):
+        record.update(began_from(run_dir, source, record))
     return record
+
+
+def began_from(run_dir: Path, source: str, record: dict) -> dict:
+    """A run begun ``--init-from`` another run's checkpoint: that run's training record, and the
+    iterations and minutes of the whole chain (each stage on its own card)."""
+    source_dir, iteration = checkpoints.run_dir_of(source)
+    if not source_dir.is_dir():
+        raise checkpoints.CheckpointError(
+            f"{run_dir} began --init-from {source}, which is not here; ship from the folder "
+            "that path starts from (the repository root)")
+    if iteration is None:
+        iteration = int(checkpoints.restore(source_dir)["iteration"])
+    before = {"checkpoint": str(source), **training_record(source_dir, iteration, None)}
+    return {"began_from": before,
+            "total_iterations": record["iterations"] + before.get("total_iterations",
+                                                                  before["iterations"]),
+            "total_training_minutes": round(record["training_minutes"] + before.get(
+                "total_training_minutes", before["training_minutes"]), 2)}
 
 
 def main(argv=None) -> None:
@@ -55,6 +78,7 @@ def main(argv=None) -> None:
     compile_cache.enable()
     try:
         evaluation = Evaluation(args.checkpoint)
+        trained = training_record(evaluation.run_dir, evaluation.iteration, args.command)
     except ValueError as error:
         sys.exit(f"ship: error: {error}")
     task = evaluation.config.task
@@ -64,8 +88,7 @@ def main(argv=None) -> None:
     if result[key] < goal and not args.force:
         sys.exit(f"ship: {args.checkpoint} is below the {task} threshold ({key} {result[key]:.3f} "
                  f"< {goal}); train it longer, or pass --force to ship it anyway")
-    record = {**training_record(evaluation.run_dir, evaluation.iteration, args.command),
-              "evaluation": {**result, "seed": EVALUATION_SEED, **machine()}}
+    record = {**trained, "evaluation": {**result, "seed": EVALUATION_SEED, **machine()}}
     path = pretrained.export(args.checkpoint, args.name, record)
     print(f"shipped {args.name}: {path}")
 

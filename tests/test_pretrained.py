@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pixels2legs.apps import evaluate
-from pixels2legs.learn import ars, checkpoints, pretrained
+from pixels2legs.learn import ars, checkpoints, pretrained, progress
 from pixels2legs.learn.runs import fresh_state
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
@@ -90,6 +90,28 @@ def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs
     assert record["command"] == "python -m pixels2legs.train tiny"
     assert record["iterations"] == 2 and record["training_minutes"] >= 0
     assert record["evaluation"]["episodes"] == 2 and record["evaluation"]["card"]
+
+
+def test_a_run_begun_from_another_runs_checkpoint_records_the_whole_chain(tmp_path):
+    def run(name, iterations, seconds, init_from=None):
+        rows = [{"iteration": i, "seconds": seconds} for i in range(1, iterations + 1)]
+        (tmp_path / name).mkdir()
+        progress.write_rows(tmp_path / name / progress.CSV_FILE, rows, list(rows[0]))
+        checkpoints.write_json(tmp_path / name / checkpoints.CONFIG_FILE,
+                               {"task": "goal", "init_from": init_from})
+        return tmp_path / name
+    first = run("first", 6, 30.0)  # 3 minutes, of which the branch begins at iteration 4
+    branch = run("branch", 2, 60.0, init_from=str(first / "checkpoints" / "4"))
+    record = ship.training_record(branch, 2, None)
+    assert record["iterations"] == 2 and record["training_minutes"] == 2.0
+    assert record["began_from"]["iterations"] == 4
+    assert record["began_from"]["training_minutes"] == 2.0
+    assert record["total_iterations"] == 6 and record["total_training_minutes"] == 4.0
+    twig = run("twig", 1, 60.0, init_from=str(branch / "checkpoints" / "2"))
+    assert ship.training_record(twig, 1, None)["total_iterations"] == 7
+    lost = run("lost", 1, 60.0, init_from=str(tmp_path / "gone" / "checkpoints" / "3"))
+    with pytest.raises(checkpoints.CheckpointError, match="began --init-from .*gone.* not here"):
+        ship.training_record(lost, 1, None)
 
 
 def untrained_like(trained: Evaluation) -> Evaluation:
