@@ -14,7 +14,7 @@ import pytest
 
 from pixels2legs.apps import evaluate
 from pixels2legs.learn import ars, checkpoints, pretrained, progress
-from pixels2legs.learn.runs import fresh_state
+from pixels2legs.learn.runs import fresh_state, policy_source
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
@@ -45,6 +45,17 @@ def test_an_exported_policy_loads_with_its_parameters_statistics_and_record(ship
                                                     leaves(tree["params"])))
     assert np.array_equal(policy.obs.mean, tree["obs"]["mean"])
     assert policy.iteration == int(tree["iteration"]) and policy.record["command"] == "tests"
+
+
+def test_a_shipped_policy_keeps_which_statistics_stay_fixed(shipped, monkeypatch):
+    tree = checkpoints.restore(shipped)
+    tree["obs_frozen"] = np.arange(tree["obs_frozen"].size) < 3  # e.g. a cloned HL's inputs
+    monkeypatch.setattr(pretrained.checkpoints, "restore", lambda *args, **kwargs: tree)
+    pretrained.export(shipped, "fixed", {"command": "tests"})
+    assert pretrained.load("fixed").obs_frozen.tolist() == tree["obs_frozen"].tolist()
+    *_, frozen = policy_source("fixed", "--init-from")
+    assert np.asarray(frozen).tolist() == tree["obs_frozen"].tolist()
+    assert not pretrained.load("tiny").obs_frozen.any()  # the tiny run fixes none
 
 
 def test_evaluate_takes_a_shipped_policy_by_name(shipped, tmp_path):

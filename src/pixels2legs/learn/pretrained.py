@@ -1,10 +1,11 @@
 """Trained policies shipped with the package, by task name: ``pretrained.load("cliff")``.
 
 A shipped policy is two files in ``pixels2legs/policies/``: ``<name>.npz`` (the parameters by
-layer path and the observation statistics) and ``<name>.json`` (the training config and the
-record: command, card, minutes, evaluation). The command-line tools take a shipped policy where
-they take a checkpoint, by its bare name (``python -m pixels2legs.evaluate cliff``); a path that
-exists wins over a name. ``export`` writes one from a run's checkpoint.
+layer path, the observation statistics and which of them stay fixed in training) and
+``<name>.json`` (the training config and the record: command, card, minutes, evaluation). The
+command-line tools take a shipped policy where they take a checkpoint, by its bare name
+(``python -m pixels2legs.evaluate cliff``); a path that exists wins over a name. ``export``
+writes one from a run's checkpoint.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pixels2legs.learn.trainer import TrainConfig
 
 POLICIES_DIR = Path(__file__).resolve().parents[1] / "policies"  # pixels2legs/policies
 SEPARATOR = "/"  # between the keys of a layer path in the .npz
+FROZEN_KEY = f"obs{SEPARATOR}frozen"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,6 +32,7 @@ class Pretrained:
     obs: ars.RunningStats
     iteration: int
     record: dict  # how it was trained and how it scored
+    obs_frozen: np.ndarray  # (dim,) bool: statistics a run --init-from it keeps fixed
 
     @property
     def normalizer(self) -> ars.Normalizer:
@@ -55,9 +58,10 @@ def load(name: str, folder: Path | None = None) -> Pretrained:
     with np.load(folder / f"{name}.npz") as arrays:
         flat = {key: arrays[key] for key in arrays.files}
     obs = ars.RunningStats(*(flat.pop(f"obs{SEPARATOR}{k}") for k in ("count", "mean", "m2")))
+    frozen = flat.pop(FROZEN_KEY, np.zeros(np.shape(obs.mean), bool))  # older files: none
     return Pretrained(name=name, config=TrainConfig.from_dict(meta["config"]),
                       params=_unflatten(flat), obs=obs, iteration=int(meta["iteration"]),
-                      record=meta["record"])
+                      record=meta["record"], obs_frozen=np.asarray(frozen, bool))
 
 
 def export(checkpoint: str | Path, name: str, record: dict,
@@ -70,6 +74,7 @@ def export(checkpoint: str | Path, name: str, record: dict,
     flat = {SEPARATOR.join(path): np.asarray(leaf) for path, leaf in _flatten(tree["params"])}
     flat.update({f"obs{SEPARATOR}{k}": np.asarray(tree["obs"][k])
                  for k in ("count", "mean", "m2")})
+    flat[FROZEN_KEY] = np.asarray(tree["obs_frozen"], bool)
     folder = folder or POLICIES_DIR
     folder.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(folder / f"{name}.npz", **flat)

@@ -191,12 +191,10 @@ def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
 
 def policy_source(path: str, flag: str) -> tuple[TrainConfig, dict, ars.RunningStats, jax.Array]:
     """(config, parameters, observation statistics, which of them stay fixed) of a checkpoint
-    or shipped policy named by ``flag`` (a shipped policy fixes none), refused in one line where
-    there is none."""
+    or shipped policy named by ``flag``, refused in one line where there is none."""
     if pretrained.is_shipped(path):
         shipped = pretrained.load(path)
-        return (shipped.config, shipped.params, shipped.obs,
-                jnp.zeros(jnp.shape(shipped.obs.mean), bool))
+        return shipped.config, shipped.params, shipped.obs, jnp.asarray(shipped.obs_frozen)
     if not Path(path).exists():
         raise checkpoints.CheckpointError(
             f"{flag} {path} does not exist; give a run directory or checkpoint written by "
