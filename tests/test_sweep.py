@@ -13,7 +13,7 @@ import pytest
 from conftest import TINY, train_cli
 
 from pixels2legs.apps import evaluate, sweep, train
-from pixels2legs.learn import checkpoints, members, pretrained, progress, search
+from pixels2legs.learn import checkpoints, members, pretrained, progress, runs, search
 from pixels2legs.learn.trainer import TrainConfig, trainer_for
 
 GRID = ["--seeds", "0", "1", "--step-size", "0.02", "0.04", "--eval-episodes", "2", "--quiet"]
@@ -224,6 +224,20 @@ def test_variants_of_the_config_train_as_members_with_their_own_baselines(swept,
     assert "| untrained | - | frozen | 2 |" in results
     assert {r["variant"] for r in progress.read_rows(out / members.RESULTS_FILE)} == {
         "from scratch", "frozen"}
+
+
+def test_a_run_directory_as_source_is_pinned_and_a_resumed_member_keeps_its_pin(swept,
+                                                                                 tmp_path):
+    source = member_dir(swept, 0, 0.02)
+    latest = checkpoints.manager(source).latest_step()
+    pinned = runs.pinned(TrainConfig(ll_from=str(source), init_from="cliff"))
+    assert pinned.ll_from == str(source / "checkpoints" / str(latest))
+    assert pinned.init_from == "cliff"  # a shipped policy's name stays a name
+    assert runs.pinned(pinned) == pinned  # a checkpoint stays that checkpoint
+    member = tmp_path / "member"
+    checkpoints.save_config_dict(member, pinned.to_dict())
+    resumed = members.with_saved_sources(TrainConfig(ll_from=str(source)), member)
+    assert resumed.ll_from == pinned.ll_from and resumed.init_from == "cliff"
 
 
 def test_members_trained_on_another_reward_are_scored_on_the_papers(monkeypatch, tmp_path):

@@ -173,6 +173,10 @@ def test_a_transferred_ll_stays_frozen_unless_finetuned(runs, tmp_path):
     assert checkpoints.restore(kept)["obs"]["mean"].tobytes() == source_stats["mean"].tobytes()
 
 
+def latest_step(run_dir) -> int:
+    return checkpoints.manager(run_dir).latest_step()
+
+
 def test_a_run_from_another_runs_checkpoint_starts_at_its_policy_and_trains_as_told(runs,
                                                                                   tmp_path):
     source = checkpoints.restore(runs["cliff"])
@@ -194,11 +198,17 @@ def test_a_run_from_another_runs_checkpoint_starts_at_its_policy_and_trains_as_t
     again = train_cli(tmp_path / "again", "--task", "cliff", "--seed", "6", "--init-from",
                       str(branch))
     assert bool(np.all(checkpoints.restore(again, 0)["obs_frozen"]))
+    # a run directory given is saved as the checkpoint it named then, however far it trains on
+    began = trainer.TrainConfig.from_dict(checkpoints.load_config_dict(again))
+    assert began.init_from == str(branch / "checkpoints" / str(latest_step(branch)))
+    first = trainer.TrainConfig.from_dict(checkpoints.load_config_dict(branch))
+    cliff_latest = runs["cliff"] / "checkpoints" / str(latest_step(runs["cliff"]))
+    assert first.ll_from == str(cliff_latest)
     assert checkpoints.restore(again)["obs"]["mean"].tobytes() == one["obs"]["mean"].tobytes()
     assert not np.array_equal(flat(params_of(again)["low"]), flat(one["params"]["low"]))
     wide = error_of(train.main, ["--run-dir", str(tmp_path / "wide"), "--latent-dim", "4",
                                  "--init-from", str(runs["cliff"])])
-    assert f"--init-from {runs['cliff']}: layer high/" in wide and "in the checkpoint but" in wide
+    assert f"--init-from {cliff_latest}: layer high/" in wide and "in the checkpoint but" in wide
     assert not (tmp_path / "wide").exists()
 
 

@@ -170,8 +170,9 @@ def stack(states: list[ars.ARSState]) -> ars.ARSState:
 
 
 def start_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
-    """Fresh members (``--ll-from`` loaded as in ``train``), each with its run directory."""
-    configs = grid.members(base)
+    """Fresh members (``--ll-from`` loaded as in ``train``, a run directory pinned to its
+    latest checkpoint), each with its run directory."""
+    configs = [runs.pinned(config) for config in grid.members(base)]
     trainer = trainer_for(configs[0])
     run_dirs = member_dirs(configs, grid.labels, out)
     states = [runs.fresh_state(c, trainer, d) for c, d in zip(configs, run_dirs)]
@@ -210,10 +211,19 @@ def resume_members(base: TrainConfig, grid: Grid, out: Path) -> Members:
     if not all(saved):  # killed before the first checkpoints were whole
         return start_members(base, grid, out)
     common = min(steps[-1] for steps in saved)
+    configs = [with_saved_sources(c, d) for c, d in zip(configs, run_dirs)]
     for config, run_dir in zip(configs, run_dirs):
         checkpoints.save_config_dict(run_dir, config.to_dict())
     states = [runs.restored_state(d, trainer, common) for d in run_dirs]
     return Members(configs, run_dirs, trainer, stack(states), grid.labels)
+
+
+def with_saved_sources(config: TrainConfig, run_dir: Path) -> TrainConfig:
+    """``config`` with the (pinned) ``--ll-from`` and ``--init-from`` its member began from: a
+    resumed member restores its state, and its record keeps the checkpoint it started at."""
+    saved = checkpoints.load_config_dict(run_dir)
+    return dataclasses.replace(config, ll_from=saved.get("ll_from"),
+                               init_from=saved.get("init_from"))
 
 
 def sweep_program(trainer: Trainer, states: ars.ARSState, rates: ars.Rates):

@@ -87,7 +87,8 @@ def flags() -> list[Flag]:
         F("--checkpoint-every", ("checkpoint_every",), dict(type=int)),
         F("--ll-from", ("ll_from",), dict(metavar="CHECKPOINT", help="load this run's (or "
                                           "checkpoint's, or shipped policy's: cliff) LL and "
-                                          "freeze it"), _optional_str),
+                                          "freeze it; a run's latest checkpoint is the one "
+                                          "saved in config.json"), _optional_str),
         F("--task-frame", ("task_frame",),
           dict(choices=maze.TASK_FRAMES, help="axes of the HL's task input (maze tasks): "
                "world, the paper's reading, or robot (the target ahead and to the left)")),
@@ -109,7 +110,8 @@ def flags() -> list[Flag]:
         F("--init-from", ("init_from",),
           dict(metavar="CHECKPOINT", help="start from this run's (or checkpoint's, or shipped "
                "policy's) whole policy and input statistics instead of a fresh one; this run's "
-               "own flags say what trains and how (e.g. another --goal-reward)"), _optional_str),
+               "own flags say what trains and how (e.g. another --goal-reward); a run's latest "
+               "checkpoint is the one saved in config.json"), _optional_str),
         F("--hl-start", ("hl_start",),
           dict(choices=hl_rule.HL_STARTS, help="fresh: a random HL (the paper's); free-space "
                "(maze tasks, with --ll-from): the HL cloned from a hand-written rule that turns "

@@ -43,6 +43,7 @@ def start(config: TrainConfig, run_dir: Path | None = None) -> Run:
         raise checkpoints.CheckpointError(f"{run_dir} already holds a run; continue it with "
                                           f"--resume {run_dir} or choose another --run-dir")
     hosts.barrier("run directory checked")  # by every process, before process 0 writes to it
+    config = pinned(config)
     trainer = trainer_for(config)
     state = fresh_state(config, trainer, run_dir)
     checkpoints.save_config_dict(run_dir, config.to_dict())
@@ -62,6 +63,26 @@ def resume(run_dir: Path, iterations: int | None) -> Run:
     if not checkpoints.manager(run_dir).all_steps():  # killed before its first checkpoint
         return Run(config, trainer, fresh_state(config, trainer, run_dir), run_dir)
     return Run(config, trainer, restored_state(run_dir, trainer), run_dir)
+
+
+def pinned(config: TrainConfig) -> TrainConfig:
+    """``config`` with each ``--ll-from`` and ``--init-from`` run directory replaced by the
+    checkpoint it names now (its latest readable one): the saved config then says which
+    iteration the run began from, however far that run trains on."""
+    return dataclasses.replace(config, ll_from=pinned_source(config.ll_from),
+                               init_from=pinned_source(config.init_from))
+
+
+def pinned_source(path: str | None) -> str | None:
+    """A run directory's latest readable checkpoint, as a path; any other source unchanged (a
+    checkpoint, a shipped policy's name, or a path ``policy_source`` refuses)."""
+    if path is None or pretrained.is_shipped(path):
+        return path
+    run_dir, iteration = checkpoints.run_dir_of(path)
+    if iteration is not None or not (run_dir / checkpoints.CONFIG_FILE).is_file():
+        return path
+    latest = int(checkpoints.restore(run_dir)["iteration"])
+    return str(Path(path) / checkpoints.CHECKPOINT_DIR / str(latest))
 
 
 def restored_state(run_dir: Path, trainer: Trainer, iteration: int | None = None) -> ars.ARSState:
