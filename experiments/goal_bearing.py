@@ -7,8 +7,8 @@ line to the goal is clear?
 Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
 JSON line: success, collisions and mean return (the paper's reward unless ``--goal-reward``
 names another) in five bins of the goal's bearing from the start heading (behind to the right,
-right, ahead, left, behind to the left), and success where the straight line from the start to
-the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
+right, ahead, left, behind to the left), and the same where the straight line from the start
+to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
 """
 
 from __future__ import annotations
@@ -45,18 +45,17 @@ def line_clear(goals, pillars, pillar_half: float, goal_radius: float, strip: fl
 
 
 def breakdown(reasons, returns, bearings, clear) -> dict:
-    """Episodes, success, collisions and mean return per bearing bin, and success by the line's
+    """Episodes, success, collisions and mean return per bearing bin and by the line's
     clearance."""
+    def tally(mask) -> dict:
+        return {"episodes": int(mask.sum()), "success": int((goal & mask).sum()),
+                "collisions": int((hit & mask).sum()),
+                "return": round(float(returns[mask].mean()), 3) if mask.any() else None}
+
     goal, hit = reasons == Reason.GOAL, reasons == Reason.COLLISION
-    out = {}
-    for name, low, high in BINS:
-        inside = (bearings >= low) & ((bearings < high) | (high == math.pi))
-        out[name] = {"episodes": int(inside.sum()), "success": int((goal & inside).sum()),
-                     "collisions": int((hit & inside).sum()),
-                     "return": round(float(returns[inside].mean()), 3) if inside.any() else None}
-    for name, mask in (("line clear", clear), ("line blocked", ~clear)):
-        out[name] = {"episodes": int(mask.sum()), "success": int((goal & mask).sum())}
-    return out
+    out = {name: tally((bearings >= low) & ((bearings < high) | (high == math.pi)))
+           for name, low, high in BINS}
+    return {**out, "line clear": tally(clear), "line blocked": tally(~clear)}
 
 
 def main(argv=None) -> None:

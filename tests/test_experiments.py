@@ -342,8 +342,8 @@ def test_the_goal_breakdown_bins_start_bearings_and_finds_blocked_lines():
     assert out["left behind"]["return"] == 1.0  # the mean of -1 and 3
     behind = out["left behind"]["episodes"] + out["right behind"]["episodes"]
     assert behind == 2 and out["left behind"]["success"] == 1  # 3 pi / 4 is behind, to the left
-    assert out["line clear"] == {"episodes": 1, "success": 0}
-    assert out["line blocked"] == {"episodes": 2, "success": 2}
+    assert out["line clear"] == {"episodes": 1, "success": 0, "collisions": 1, "return": -1.0}
+    assert out["line blocked"] == {"episodes": 2, "success": 2, "collisions": 0, "return": 6.0}
     assert sum(out[name]["episodes"] for name, _, _ in goal_bearing.BINS) == 3
 
 
