@@ -8,7 +8,10 @@ Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s see
 JSON line: success, collisions and mean return (the paper's reward unless ``--goal-reward``
 names another) in five bins of the goal's bearing from the start heading (behind to the right,
 right, ahead, left, behind to the left), and the same where the straight line from the start
-to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does.
+to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does. Under ``ends``, for each
+way of ending (goal, collision, time limit, fell): when (s), after how far a walk (m), how far
+from the goal (m), and at what angle between the last 0.5 s of walking and the goal (degrees),
+as 10th, 50th and 90th percentiles.
 """
 
 from __future__ import annotations
@@ -58,6 +61,36 @@ def breakdown(reasons, returns, bearings, clear) -> dict:
     return {**out, "line clear": tally(clear), "line blocked": tally(~clear)}
 
 
+ENDS = (("goal", Reason.GOAL), ("collision", Reason.COLLISION),
+        ("time limit", Reason.TIME_LIMIT), ("fell", Reason.FELL))
+
+
+def path_end(path: np.ndarray, goal: np.ndarray, window: int) -> tuple[float, float, float]:
+    """(m walked, m left to the goal, degrees between the walk of the last ``window`` blocks
+    and the goal) of one episode's (blocks, 3) trace, NaN after its end."""
+    xy = path[~np.isnan(path[:, 0]), :2]
+    walked = float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
+    move, to_goal = xy[-1] - xy[max(0, len(xy) - 1 - window)], goal - xy[-1]
+    turn = np.angle(np.exp(1j * (np.arctan2(move[1], move[0])
+                                 - np.arctan2(to_goal[1], to_goal[0]))))
+    return walked, float(np.linalg.norm(to_goal)), float(np.degrees(abs(turn)))
+
+
+def ends(reasons, seconds, paths, goals, window: int) -> dict:
+    """Per way of ending: episodes, and the 10th, 50th and 90th percentiles of its seconds, m
+    walked, m left to the goal and the angle between the last walk and the goal."""
+    shapes = np.array([path_end(path, goal, window) for path, goal in zip(paths, goals)])
+    columns = {"seconds": seconds, "walked": shapes[:, 0], "left": shapes[:, 1],
+               "angle": shapes[:, 2]}
+    out = {}
+    for name, reason in ENDS:
+        mask = reasons == reason
+        out[name] = {"episodes": int(mask.sum()), **{
+            key: [round(float(q), 2) for q in np.percentile(values[mask], [10, 50, 90])]
+            for key, values in columns.items() if mask.any()}}
+    return out
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", help="a goal-finding checkpoint or shipped policy")
@@ -76,9 +109,14 @@ def main(argv=None) -> None:
     episodes = scored.run(args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
     returns = np.asarray(episodes.returns).reshape(-1)
+    hierarchy = scored.trainer.hierarchy
+    seconds = np.asarray(episodes.length).reshape(-1) * hierarchy.dt
+    window = max(1, round(0.5 / (hierarchy.schedule.block * hierarchy.dt)))  # the last 0.5 s
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
                       "goal_reward": args.goal_reward, "episodes": args.episodes,
-                      **breakdown(reasons, returns, start_bearings(goals, yaws), clear)}))
+                      **breakdown(reasons, returns, start_bearings(goals, yaws), clear),
+                      "ends": ends(reasons, seconds, np.asarray(episodes.path)[0], goals,
+                                   window)}))
 
 
 if __name__ == "__main__":

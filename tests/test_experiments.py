@@ -347,6 +347,22 @@ def test_the_goal_breakdown_bins_start_bearings_and_finds_blocked_lines():
     assert sum(out[name]["episodes"] for name, _, _ in goal_bearing.BINS) == 3
 
 
+def test_the_ends_of_goal_episodes_give_the_walk_the_gap_left_and_the_angle_to_the_goal():
+    from pixels2legs.envs.world import Reason
+    nan = [np.nan] * 3
+    away = np.array([[0, 0, 1], [1, 0, 0], [1, 1, 0], nan])  # last walk north, goal east
+    straight = np.array([[0, 0, 1], [1, 0, 0], [2, 0, 0], [3, 0, 0]])
+    walked, left, angle = goal_bearing.path_end(away, np.array([4.0, 1.0]), window=1)
+    assert (walked, left, angle) == pytest.approx((2.0, 3.0, 90.0))
+    assert goal_bearing.path_end(straight, np.array([5.0, 0.0]), 2) == pytest.approx(
+        (3.0, 2.0, 0.0))
+    out = goal_bearing.ends(np.array([Reason.COLLISION, Reason.GOAL]), np.array([1.5, 9.0]),
+                            np.stack([away, straight]), np.array([[4.0, 1.0], [5.0, 0.0]]), 1)
+    assert out["collision"] == {"episodes": 1, "seconds": [1.5] * 3, "walked": [2.0] * 3,
+                                "left": [3.0] * 3, "angle": [90.0] * 3}
+    assert out["fell"] == {"episodes": 0} and out["goal"]["left"] == [2.0] * 3
+
+
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():
     import numpy as np
     open_walk = goal_paths.shortest_walks(0, 2, [0.25])[0]
