@@ -105,3 +105,30 @@ def test_bad_images_and_checkpoints_are_refused_in_one_line(runs, tmp_path):
         with pytest.raises(SystemExit) as info:
             probe_hl.main([str(checkpoint), str(good), *argv])
         assert problem in str(info.value.code)
+
+
+def test_probe_scenes_casts_real_style_scenes_and_holds_the_hls_commands(tmp_path):
+    """experiments/probe_scenes.py on the committed goal checkpoint: 16-bit PNGs in mm with
+    missing pixels, the pillar where the scene puts it, and each command's 1 s turn."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
+    import probe_scenes
+
+    out = probe_scenes.main(["--distances", "1.5", "--out", str(tmp_path)])
+    depth = {s: probe_hl.read_depth(tmp_path / "1.5" / f"{s.replace(' ', '-')}.png")
+             for s in probe_scenes.SCENES}
+    assert depth["open"].shape == (probe_scenes.ROWS, 128)
+    assert 0.01 < np.mean(np.isnan(depth["pillar left"])) < 0.5  # 2% dropped, and the sky
+    middle = slice(40, 60)  # rows at the camera's height
+    # the pillar's face spans 0.15 to 0.55 m left at 1 m from the lens: columns 27 to 54
+    left, right = depth["pillar left"][middle, 30:50], depth["pillar left"][middle, 78:98]
+    assert np.nanmedian(left) < 1.3 < np.nanmedian(right)  # the pillar stands on the left
+    wall = np.nanmedian(depth["wall ahead"][middle])  # the pillars' face, from the head
+    assert wall == pytest.approx(1.5 - 0.2 - 0.29, abs=0.03)
+    scenes = out["distances"]["1.5"]["scenes"]
+    assert set(scenes) == set(probe_scenes.SCENES)
+    assert all(abs(c) <= 1 for row in scenes.values() for c in row["command"])
+    assert set(out["distances"]["1.5"]["avoids"]) == {"pillar left: turns right of open",
+                                                      "pillar right: turns left of open"}
+    assert (tmp_path / "probe-1.5.png").read_bytes()[:4] == b"\x89PNG"
