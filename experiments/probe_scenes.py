@@ -31,15 +31,15 @@ from pathlib import Path
 
 import jax
 import numpy as np
-from common import machine
+from common import machine, REPO
 from PIL import Image
 
 from pixels2legs.apps import probe_hl
-from pixels2legs.envs import camera
+from pixels2legs.envs import camera, maze
 from pixels2legs.learn.evaluation import Evaluation
 from pixels2legs.learn.walks import hold_commands
 
-DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run/checkpoints/20"
+DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run/checkpoints/20"  # from REPO
 WIDE = camera.CameraConfig(resolution=128, fov_deg=87.0, max_range=10.0)  # a D435's width
 ROWS = 96  # of WIDE's 128: the 4:3 image's height at square pixels
 SIDE = 0.35  # m, a side obstacle's centre off the line ahead
@@ -121,19 +121,21 @@ def probe_at(evaluation: Evaluation, ahead: float, goal_ahead: float, out: Path,
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("checkpoint", nargs="?", default=DEFAULT)
+    p.add_argument("checkpoint", nargs="?", default=None, help=f"default: {DEFAULT}")
     p.add_argument("--distances", type=float, nargs="+", default=[1.0, 1.5, 2.5],
                    help="m from the robot to each obstacle")
     p.add_argument("--goal-ahead", type=float, default=7.0, help="m, the goal straight ahead")
-    p.add_argument("--out", type=Path, default=Path("experiments/results/probe_scenes"))
+    p.add_argument("--out", type=Path, default=REPO / "experiments/results/probe_scenes")
     args = p.parse_args(argv)
-    evaluation = Evaluation(args.checkpoint)
+    checkpoint = args.checkpoint or DEFAULT
+    evaluation = Evaluation(args.checkpoint or REPO / DEFAULT)
     if evaluation.config.task != "goal" or evaluation.config.task_frame != "robot":
-        p.error(f"{args.checkpoint} is not a goal-finding policy with --task-frame robot")
+        p.error(f"{checkpoint} is not a goal-finding policy with --task-frame robot")
+    evaluation = evaluation.on(pillars=maze.MazeConfig.num_pillars)  # pillars to place
     rng = np.random.default_rng(0)
     command = shlex.join(["python", "experiments/probe_scenes.py",
                           *(sys.argv[1:] if argv is None else argv)])
-    out = {"command": command, **machine(), "checkpoint": args.checkpoint,
+    out = {"command": command, **machine(), "checkpoint": checkpoint,
            "goal_ahead_m": args.goal_ahead,
            "distances": {f"{d:g}": probe_at(evaluation, d, args.goal_ahead, args.out, rng)
                          for d in args.distances}}

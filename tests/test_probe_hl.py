@@ -132,3 +132,8 @@ def test_probe_scenes_casts_real_style_scenes_and_holds_the_hls_commands(tmp_pat
     assert set(out["distances"]["1.5"]["avoids"]) == {"pillar left: turns right of open",
                                                       "pillar right: turns left of open"}
     assert (tmp_path / "probe-1.5.png").read_bytes()[:4] == b"\x89PNG"
+    # a policy trained without pillars still gets its scene's pillars placed
+    opened = probe_scenes.main([str(probe_scenes.REPO / "experiments/results/solve/cpu-goal/"
+                                    "run-open/checkpoints/260"),
+                                "--distances", "1.0", "--out", str(tmp_path / "open")])
+    assert set(opened["distances"]["1"]["scenes"]) == set(probe_scenes.SCENES)
