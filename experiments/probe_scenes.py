@@ -18,7 +18,8 @@ it than the open floor does.
 
 Writes ``DIR/<distance>/<scene>.png``, ``DIR/probe-<distance>.png`` (``probe_hl``'s figure)
 and ``DIR/probe.json``.
-The default checkpoint is the best goal policy so far (not solved).
+The default is the best goal policy so far (not solved): the progress branch's kept run, at its
+latest checkpoint; ``probe.json`` names the iteration.
 """
 
 from __future__ import annotations
@@ -39,7 +40,8 @@ from pixels2legs.envs import camera, maze
 from pixels2legs.learn.evaluation import Evaluation
 from pixels2legs.learn.walks import hold_commands
 
-DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run/checkpoints/20"  # from REPO
+# the best goal policy's kept run, from REPO: its latest checkpoint (keep_run.py keeps only that)
+DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run"
 WIDE = camera.CameraConfig(resolution=128, fov_deg=87.0, max_range=10.0)  # a D435's width
 ROWS = 96  # of WIDE's 128: the 4:3 image's height at square pixels
 SIDE = 0.35  # m, a side obstacle's centre off the line ahead
@@ -136,6 +138,7 @@ def main(argv=None) -> dict:
     command = shlex.join(["python", "experiments/probe_scenes.py",
                           *(sys.argv[1:] if argv is None else argv)])
     out = {"command": command, **machine(), "checkpoint": checkpoint,
+           "iteration": evaluation.iteration,
            "goal_ahead_m": args.goal_ahead,
            "distances": {f"{d:g}": probe_at(evaluation, d, args.goal_ahead, args.out, rng)
                          for d in args.distances}}

@@ -126,6 +126,7 @@ def test_probe_scenes_casts_real_style_scenes_and_holds_the_hls_commands(tmp_pat
     assert np.nanmedian(left) < 1.3 < np.nanmedian(right)  # the pillar stands on the left
     wall = np.nanmedian(depth["wall ahead"][middle])  # the pillars' face, from the head
     assert wall == pytest.approx(1.5 - 0.2 - 0.29, abs=0.03)
+    assert out["checkpoint"] == probe_scenes.DEFAULT and out["iteration"] >= 20
     scenes = out["distances"]["1.5"]["scenes"]
     assert set(scenes) == set(probe_scenes.SCENES)
     assert all(abs(c) <= 1 for row in scenes.values() for c in row["command"])
