@@ -12,7 +12,7 @@ and no reading where nothing lies within 10 m. Saved as a RealSense tool saves d
 PNG, millimetres, 0 where missing), each is read back as ``probe_hl`` reads a camera's file:
 cropped to the policy camera's 60 degrees, binned, normalized. The goal is
 straight ahead (``--goal-ahead`` m), so any turn comes from the image. Each command is then held
-1 s from standing by the policy's own LL (``walks.hold_commands``). Its turn (rad, + left) says
+1 s from standing by the policy's own LL (``latent.walk``). Its turn (rad, + left) says
 where the HL steers. A side obstacle counts as avoided when the scene turns further away from
 it than the open floor does.
 
@@ -35,10 +35,9 @@ import numpy as np
 from common import machine, REPO
 from PIL import Image
 
-from pixels2legs.apps import probe_hl
+from pixels2legs.apps import latent, probe_hl
 from pixels2legs.envs import camera, maze
 from pixels2legs.learn.evaluation import Evaluation
-from pixels2legs.learn.walks import hold_commands
 
 # the best goal policy's kept run, from REPO: its latest checkpoint (keep_run.py keeps only that)
 DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run"
@@ -87,8 +86,7 @@ def save_png_millimetres(path: Path, depth: np.ndarray) -> None:
 
 def turns(evaluation: Evaluation, commands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(turn in rad, + left; metres ahead) of each command held 1 s by the policy's LL."""
-    walked = hold_commands(evaluation.trainer.hierarchy, evaluation.params,
-                           evaluation.normalizer, commands, 1.0)
+    walked = latent.walk(evaluation, commands, 1.0)
     return np.asarray(walked.yaw)[:, -1], np.asarray(walked.xy)[:, -1, 0]
 
 
