@@ -18,12 +18,12 @@ from common import Experiment, from_repo, parser
 from pixels2legs.apps import latent
 
 
-def main() -> None:
+def main(argv=None) -> None:
     p = parser(__doc__, cpu_study=True)
     p.add_argument("--task", choices=["cliff", "maze", "goal"], default="goal")
     p.add_argument("--checkpoint", help="a run or checkpoint instead of the trained policy")
     p.add_argument("--name", help="with --checkpoint: the figure is <task>-<name>.png")
-    args = p.parse_args()
+    args = p.parse_args(argv)
     if bool(args.checkpoint) != bool(args.name):
         p.error("--checkpoint and --name go together: the figure is named <task>-<name>.png")
     exp = Experiment("latent_space", args)
@@ -35,14 +35,19 @@ def main() -> None:
     exp.record("latent", argv)
     latent.main(argv)
     rows = json.loads(out.with_suffix(".json").read_text())
+    exp.finish_entries({label: {"ll": from_repo(checkpoint), **summary(rows)}})
+
+
+def summary(rows: list[dict]) -> dict:
+    """The ranges of a grid's displacements and turns, how many commands turn over 0.3 rad
+    each way (+ left), and how many fall."""
     forward = [r["forward_m"] for r in rows]
     turns = [r["turn_rad"] for r in rows]
-    exp.finish_entries({label: {"ll": from_repo(checkpoint), "latent_commands": len(rows),
-                                "forward_m": [min(forward), max(forward)],
-                                "turn_rad": [min(turns), max(turns)],
-                                "turns_over_0.3_rad": {"left": sum(t > 0.3 for t in turns),
-                                                       "right": sum(t < -0.3 for t in turns)},
-                                "fell": sum(r["min_height_m"] < 0.25 for r in rows)}})
+    return {"latent_commands": len(rows), "forward_m": [min(forward), max(forward)],
+            "turn_rad": [min(turns), max(turns)],
+            "turns_over_0.3_rad": {"left": sum(t > 0.3 for t in turns),
+                                   "right": sum(t < -0.3 for t in turns)},
+            "fell": sum(r["min_height_m"] < 0.25 for r in rows)}
 
 
 if __name__ == "__main__":

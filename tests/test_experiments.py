@@ -25,6 +25,7 @@ import goal_bound  # noqa: E402
 import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
 import keep_run  # noqa: E402
+import latent_space  # noqa: E402
 import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
 import normalizer_drift  # noqa: E402
@@ -548,3 +549,18 @@ def test_turn_statistics_find_short_decisions_in_sharp_turns_and_their_spread():
     assert turns["mean_duration_sharp_half"] < turns["mean_duration_gentle_half"]
     assert turns["pearson"] < 0
     assert turns["duration_percentiles_5_50_95"] == [100.0, 100.0, 200.0]
+
+
+def test_a_latent_grids_summary_counts_the_turns_each_way_and_the_falls():
+    rows = [{"forward_m": f, "turn_rad": t, "min_height_m": h}
+            for f, t, h in [(0.1, -0.9, 0.38), (0.5, 0.4, 0.38), (0.3, -0.2, 0.1),
+                            (0.2, -0.31, 0.3)]]
+    s = latent_space.summary(rows)
+    assert s["turns_over_0.3_rad"] == {"left": 1, "right": 2}
+    assert (s["forward_m"], s["turn_rad"], s["fell"]) == ([0.1, 0.5], [-0.9, 0.4], 1)
+
+
+def test_the_latent_grid_of_a_checkpoint_needs_a_name_for_its_figure(capsys):
+    with pytest.raises(SystemExit):
+        latent_space.main(["--checkpoint", "some/run"])
+    assert "--checkpoint and --name go together" in capsys.readouterr().err
