@@ -11,7 +11,8 @@ right, ahead, left, behind to the left), and the same where the straight line fr
 to the goal's disc meets no pillar (a strip ``--strip`` m wide) or does. Under ``ends``, for each
 way of ending (goal, collision, time limit, fell): when (s), after how far a walk (m), how far
 from the goal (m), and at what angle between the last 0.5 s of walking and the goal (degrees),
-as 10th, 50th and 90th percentiles.
+as 10th, 50th and 90th percentiles. Under ``facing``, per bearing bin: how many episodes come to
+walk within 30 degrees of the goal (over 0.5 s), and after how many seconds (percentiles).
 """
 
 from __future__ import annotations
@@ -91,6 +92,31 @@ def ends(reasons, seconds, paths, goals, window: int) -> dict:
     return out
 
 
+def facing_seconds(path: np.ndarray, goal: np.ndarray, window: int, block_s: float,
+                   within: float = 30.0) -> float:
+    """When (s) one episode's walk over the last ``window`` blocks first heads within
+    ``within`` degrees of the goal; NaN if it never does."""
+    xy = path[~np.isnan(path[:, 0]), :2]
+    move, to_goal = xy[window:] - xy[:-window], goal - xy[window:]
+    walking = np.linalg.norm(move, axis=1) > 1e-3
+    angle = np.degrees(np.abs(np.angle(np.exp(1j * (np.arctan2(move[:, 1], move[:, 0])
+                                                    - np.arctan2(to_goal[:, 1], to_goal[:, 0]))))))
+    hits = np.flatnonzero(walking & (angle < within))
+    return float((hits[0] + window) * block_s) if hits.size else math.nan
+
+
+def facing(bearings, seconds) -> dict:
+    """Per bearing bin: episodes, how many came to face the goal, and the percentiles of when."""
+    out = {}
+    for name, low, high in BINS:
+        times = seconds[(bearings >= low) & ((bearings < high) | (high == math.pi))]
+        faced = times[~np.isnan(times)]
+        out[name] = {"episodes": int(times.size), "faced": int(faced.size), **(
+            {"seconds": [round(float(q), 2) for q in np.percentile(faced, [10, 50, 90])]}
+            if faced.size else {})}
+    return out
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", help="a goal-finding checkpoint or shipped policy")
@@ -111,12 +137,16 @@ def main(argv=None) -> None:
     returns = np.asarray(episodes.returns).reshape(-1)
     hierarchy = scored.trainer.hierarchy
     seconds = np.asarray(episodes.length).reshape(-1) * hierarchy.dt
-    window = max(1, round(0.5 / (hierarchy.schedule.block * hierarchy.dt)))  # the last 0.5 s
+    block_s = hierarchy.schedule.block * hierarchy.dt
+    window = max(1, round(0.5 / block_s))  # the last 0.5 s
+    paths, bearings = np.asarray(episodes.path)[0], start_bearings(goals, yaws)
+    faced = np.array([facing_seconds(path, goal, window, block_s)
+                      for path, goal in zip(paths, goals)])
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
                       "goal_reward": args.goal_reward, "episodes": args.episodes,
-                      **breakdown(reasons, returns, start_bearings(goals, yaws), clear),
-                      "ends": ends(reasons, seconds, np.asarray(episodes.path)[0], goals,
-                                   window)}))
+                      **breakdown(reasons, returns, bearings, clear),
+                      "ends": ends(reasons, seconds, paths, goals, window),
+                      "facing": facing(bearings, faced)}))
 
 
 if __name__ == "__main__":

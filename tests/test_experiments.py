@@ -364,6 +364,18 @@ def test_the_ends_of_goal_episodes_give_the_walk_the_gap_left_and_the_angle_to_t
     assert out["fell"] == {"episodes": 0} and out["goal"]["left"] == [2.0] * 3
 
 
+def test_an_episode_faces_its_goal_when_its_walk_first_heads_within_30_degrees_of_it():
+    west_then_east = np.array([[0, 0, 1], [-1, 0, 0], [-1, 1, 0], [0, 1, 0], [1, 1, 0]])
+    goal = np.array([5.0, 1.0])
+    assert goal_bearing.facing_seconds(west_then_east, goal, 1, 0.5) == 1.5
+    assert np.isnan(goal_bearing.facing_seconds(west_then_east[:3], goal, 1, 0.5))
+    standing = np.array([[0, 0, 1], [0, 0, 0], [0, 0, 0]])  # no walk, no heading
+    assert np.isnan(goal_bearing.facing_seconds(standing, goal, 1, 0.5))
+    out = goal_bearing.facing(np.array([0.0, 3.0, 3.0]), np.array([0.5, np.nan, 4.0]))
+    assert out["ahead"] == {"episodes": 1, "faced": 1, "seconds": [0.5] * 3}
+    assert out["left behind"]["faced"] == 1 and out["right"] == {"episodes": 0, "faced": 0}
+
+
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():
     import numpy as np
     open_walk = goal_paths.shortest_walks(0, 2, [0.25])[0]
