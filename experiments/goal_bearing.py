@@ -2,7 +2,7 @@
 line to the goal is clear?
 
     python experiments/goal_bearing.py CHECKPOINT [--episodes 64] [--pillars 40]
-        [--goal-reward paper]
+        [--goal-reward paper] [--turn-first RAD]
 
 Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
 JSON line: success, collisions and mean return (the paper's reward unless ``--goal-reward``
@@ -13,6 +13,9 @@ way of ending (goal, collision, time limit, fell): when (s), after how far a wal
 from the goal (m), and at what angle between the last 0.5 s of walking and the goal (degrees),
 as 10th, 50th and 90th percentiles. Under ``facing``, per bearing bin: how many episodes come to
 walk within 30 degrees of the goal (over 0.5 s), and after how many seconds (percentiles).
+``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the heading:
+the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``), a bound on what
+turning round sooner would give this LL.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import math
 import numpy as np
 
 import goal_paths
+import oracle_hl
 from pixels2legs.envs import maze
 from pixels2legs.envs.world import Reason
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
@@ -125,6 +129,8 @@ def main(argv=None) -> None:
     parser.add_argument("--strip", type=float, default=0.4, help="m, the robot's width")
     parser.add_argument("--goal-reward", choices=maze.GOAL_REWARDS, default="paper",
                         help="the reward the returns are counted in")
+    parser.add_argument("--turn-first", type=float, default=None, metavar="RAD",
+                        help="turn on the spot first while the goal is more than RAD off")
     args = parser.parse_args(argv)
     task, worlds, yaws = goal_paths.evaluation_worlds(args.pillars, args.episodes)
     goals = np.asarray(worlds.goal)[:, :2]
@@ -132,6 +138,10 @@ def main(argv=None) -> None:
                        task.config.pillar_size / 2, task.config.goal_radius, args.strip)
     scored = Evaluation(args.checkpoint).on("goal", pillars=args.pillars,
                                             goal_reward=args.goal_reward)
+    overruled = {}
+    if args.turn_first is not None:
+        scored, right, left = oracle_hl.with_turn_first(scored, args.turn_first)
+        overruled = {"turn_first": {"off_rad": args.turn_first, "right": right, "left": left}}
     episodes = scored.run(args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
     returns = np.asarray(episodes.returns).reshape(-1)
@@ -143,7 +153,7 @@ def main(argv=None) -> None:
     faced = np.array([facing_seconds(path, goal, window, block_s)
                       for path, goal in zip(paths, goals)])
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
-                      "goal_reward": args.goal_reward, "episodes": args.episodes,
+                      "goal_reward": args.goal_reward, "episodes": args.episodes, **overruled,
                       **breakdown(reasons, returns, bearings, clear),
                       "ends": ends(reasons, seconds, paths, goals, window),
                       "facing": facing(bearings, faced)}))

@@ -34,6 +34,7 @@ import math
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from pixels2legs.envs import camera, robot, world
 from pixels2legs.learn import hl_rule, policy
@@ -54,15 +55,21 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
             rate: float | None = None) -> Evaluation:
     """A copy of ``evaluation`` whose HL gives ``command_of(walker)`` for ``duration`` (the HL's
     output in [-1, 1]; -1, the default, the shortest); with ``rate``, each decision moves each
-    of the command's entries at most ``rate`` from the last command. Its trainer and hierarchy
-    are copies with their own compiled episodes and iteration: trainers are shared by shape
-    within a process, and a compiled program would keep the HL it was traced with."""
+    of the command's entries at most ``rate`` from the last command."""
     def think(params, norm, walker):
         command = command_of(walker)
         if rate is not None:
             command = walker.command + jnp.clip(command - walker.command, -rate, rate)
         return policy.HighOutput(command, jnp.float32(duration))
 
+    return with_think(evaluation, think)
+
+
+def with_think(evaluation: Evaluation, think) -> Evaluation:
+    """A copy of ``evaluation`` whose HL pass is ``think(params, norm, walker)``. Its trainer
+    and hierarchy are copies with their own compiled episodes and iteration: trainers are
+    shared by shape within a process, and a compiled program would keep the HL it was traced
+    with."""
     hierarchy = copy.copy(evaluation.trainer.hierarchy)
     hierarchy.think = think
     trainer = copy.copy(evaluation.trainer)
@@ -72,6 +79,44 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
     driven = copy.copy(evaluation)
     driven.trainer = trainer
     return driven
+
+
+def sharpest_turns(evaluation: Evaluation) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The commands of ``evaluation``'s LL that turn furthest right and furthest left, upright,
+    over the calibration grid's holds from standing (``hl_rule.calibrate``'s)."""
+    hierarchy = evaluation.trainer.hierarchy
+    held = hl_rule.calibration_walks(hierarchy, evaluation.params, evaluation.normalizer)
+    turn, _, upright, _ = hl_rule.outcomes(held)
+    turn = np.where(upright, turn, np.nan)
+    return (tuple(float(v) for v in held.commands[np.nanargmin(turn)]),
+            tuple(float(v) for v in held.commands[np.nanargmax(turn)]))
+
+
+def with_turn_first(evaluation: Evaluation, off: float) -> tuple[Evaluation, tuple, tuple]:
+    """(``evaluation`` whose learned HL is overruled while the goal lies more than ``off`` rad
+    from the heading: then it holds its LL's sharpest turn towards the goal for the shortest
+    duration; the right turn, the left turn). Goal finding in the robot frame."""
+    if evaluation.config.task_frame != "robot":
+        raise SystemExit("--turn-first reads the goal's bearing in the robot frame; give a "
+                         "checkpoint trained with --task-frame robot")
+    right, left = sharpest_turns(evaluation)
+    learned = evaluation.trainer.hierarchy.think
+
+    def think(params, norm, walker):
+        obs = walker.env.task_obs
+        return turn_first(learned(params, norm, walker), jnp.arctan2(obs[3], obs[2]), off,
+                          right, left)
+
+    return with_think(evaluation, think), right, left
+
+
+def turn_first(out: policy.HighOutput, bearing, off: float, right, left) -> policy.HighOutput:
+    """``out``, or while the goal's ``bearing`` (rad, + left) is more than ``off`` from the
+    heading, the ``right`` or ``left`` turn towards it for the shortest duration."""
+    overrule = jnp.abs(bearing) > off
+    turn = jnp.where(bearing > 0, jnp.asarray(left), jnp.asarray(right))
+    return policy.HighOutput(jnp.where(overrule, turn, out.command),
+                             jnp.where(overrule, jnp.float32(-1.0), out.duration))
 
 
 def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):

@@ -576,3 +576,22 @@ def test_the_latent_grid_of_a_checkpoint_needs_a_name_for_its_figure(capsys):
     with pytest.raises(SystemExit):
         latent_space.main(["--checkpoint", "some/run"])
     assert "--checkpoint and --name go together" in capsys.readouterr().err
+
+
+def test_turning_first_overrules_the_hl_only_while_the_goal_is_further_off_than_the_limit():
+    import jax.numpy as jnp
+
+    from pixels2legs.learn import policy
+    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5))
+    right, left = (-0.6, -0.8), (1.0, -0.4)
+    kept = oracle_hl.turn_first(out, 0.9, 1.0, right, left)
+    assert np.allclose(kept.command, [0.3, 0.1]) and float(kept.duration) == 0.5
+    for bearing, turn in ((2.5, left), (-1.2, right)):
+        overruled = oracle_hl.turn_first(out, bearing, 1.0, right, left)
+        assert np.allclose(overruled.command, turn) and float(overruled.duration) == -1.0
+
+
+def test_turning_first_needs_the_robot_frame():
+    world_frame = argparse.Namespace(config=argparse.Namespace(task_frame="world"))
+    with pytest.raises(SystemExit, match="robot frame"):
+        oracle_hl.with_turn_first(world_frame, 1.0)
