@@ -13,9 +13,13 @@ way of ending (goal, collision, time limit, fell): when (s), after how far a wal
 from the goal (m), and at what angle between the last 0.5 s of walking and the goal (degrees),
 as 10th, 50th and 90th percentiles. Under ``facing``, per bearing bin: how many episodes come to
 walk within 30 degrees of the goal (over 0.5 s), and after how many seconds (percentiles).
-``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the heading:
-the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``), a bound on what
-turning round sooner would give this LL.
+Under ``hits``, for the collisions: how many end at a wall, and for the rest where the nearest
+pillar lay from the last 0.5 s of walking: in the camera's view (within half its field of
+view), beside (up to 90 degrees) or behind.
+
+``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the
+heading: the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``), a
+bound on what turning round sooner would give this LL.
 """
 
 from __future__ import annotations
@@ -121,7 +125,30 @@ def facing(bearings, seconds) -> dict:
     return out
 
 
-def main(argv=None) -> None:
+def hit_bearing(path: np.ndarray, pillars: np.ndarray, pillar_half: float, arena_half: float,
+                window: int) -> float:
+    """Degrees between one episode's last walk (over ``window`` blocks) and the pillar nearest
+    its end; NaN where a wall is nearer than every pillar's face."""
+    xy = path[~np.isnan(path[:, 0]), :2]
+    move, offsets = xy[-1] - xy[max(0, len(xy) - 1 - window)], pillars - xy[-1]
+    nearest = offsets[np.argmin(np.linalg.norm(offsets, axis=1))]
+    if arena_half - np.max(np.abs(xy[-1])) < np.linalg.norm(nearest) - pillar_half:
+        return math.nan
+    turn = np.arctan2(nearest[1], nearest[0]) - np.arctan2(move[1], move[0])
+    return float(np.degrees(abs(np.angle(np.exp(1j * turn)))))
+
+
+def hits(degrees, view_half: float) -> dict:
+    """Collisions at a wall, and at a pillar in view, beside or behind (``hit_bearing``'s)."""
+    pillar = degrees[~np.isnan(degrees)]
+    return {"wall": int(np.isnan(degrees).sum()), "in view": int((pillar <= view_half).sum()),
+            "beside": int(((pillar > view_half) & (pillar <= 90)).sum()),
+            "behind": int((pillar > 90).sum()), **(
+                {"degrees": [round(float(q), 1) for q in np.percentile(pillar, [10, 50, 90])]}
+                if pillar.size else {})}
+
+
+def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", help="a goal-finding checkpoint or shipped policy")
     parser.add_argument("--episodes", type=int, default=64)
@@ -131,17 +158,28 @@ def main(argv=None) -> None:
                         help="the reward the returns are counted in")
     parser.add_argument("--turn-first", type=float, default=None, metavar="RAD",
                         help="turn on the spot first while the goal is more than RAD off")
-    args = parser.parse_args(argv)
-    task, worlds, yaws = goal_paths.evaluation_worlds(args.pillars, args.episodes)
-    goals = np.asarray(worlds.goal)[:, :2]
-    clear = line_clear(goals, np.asarray(worlds.geom_pos[:, task.pillars, :2]),
-                       task.config.pillar_size / 2, task.config.goal_radius, args.strip)
+    return parser.parse_args(argv)
+
+
+def scored_policy(args) -> tuple[Evaluation, dict]:
+    """The checkpoint's evaluation on goal finding (its HL overruled with ``--turn-first``),
+    and what overrules it."""
     scored = Evaluation(args.checkpoint).on("goal", pillars=args.pillars,
                                             goal_reward=args.goal_reward)
-    overruled = {}
-    if args.turn_first is not None:
-        scored, right, left = oracle_hl.with_turn_first(scored, args.turn_first)
-        overruled = {"turn_first": {"off_rad": args.turn_first, "right": right, "left": left}}
+    if args.turn_first is None:
+        return scored, {}
+    scored, right, left = oracle_hl.with_turn_first(scored, args.turn_first)
+    return scored, {"turn_first": {"off_rad": args.turn_first, "right": right, "left": left}}
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    task, worlds, yaws = goal_paths.evaluation_worlds(args.pillars, args.episodes)
+    goals = np.asarray(worlds.goal)[:, :2]
+    pillars = np.asarray(worlds.geom_pos[:, task.pillars, :2])
+    half = task.config.pillar_size / 2
+    clear = line_clear(goals, pillars, half, task.config.goal_radius, args.strip)
+    scored, overruled = scored_policy(args)
     episodes = scored.run(args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
     returns = np.asarray(episodes.returns).reshape(-1)
@@ -152,11 +190,15 @@ def main(argv=None) -> None:
     paths, bearings = np.asarray(episodes.path)[0], start_bearings(goals, yaws)
     faced = np.array([facing_seconds(path, goal, window, block_s)
                       for path, goal in zip(paths, goals)])
+    collided = reasons == Reason.COLLISION
+    degrees = np.array([hit_bearing(path, pillar, half, task.config.arena / 2, window)
+                        for path, pillar in zip(paths[collided], pillars[collided])])
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
                       "goal_reward": args.goal_reward, "episodes": args.episodes, **overruled,
                       **breakdown(reasons, returns, bearings, clear),
                       "ends": ends(reasons, seconds, paths, goals, window),
-                      "facing": facing(bearings, faced)}))
+                      "facing": facing(bearings, faced),
+                      "hits": hits(degrees, task.config.camera.fov_deg / 2)}))
 
 
 if __name__ == "__main__":
