@@ -14,8 +14,8 @@ from the goal (m), and at what angle between the last 0.5 s of walking and the g
 as 10th, 50th and 90th percentiles. Under ``facing``, per bearing bin: how many episodes come to
 walk within 30 degrees of the goal (over 0.5 s), and after how many seconds (percentiles).
 Under ``hits``, for the collisions: how many end at a wall, and for the rest where the nearest
-pillar lay from the last 0.5 s of walking: in the camera's view (within half its field of
-view), beside (up to 90 degrees) or behind.
+pillar lay from the last 0.5 s of walking: ahead (within half the camera's field of view;
+the trace holds no heading, so the walk stands for it), beside (up to 90 degrees) or behind.
 
 ``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the
 heading: the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``), a
@@ -139,9 +139,10 @@ def hit_bearing(path: np.ndarray, pillars: np.ndarray, pillar_half: float, arena
 
 
 def hits(degrees, view_half: float) -> dict:
-    """Collisions at a wall, and at a pillar in view, beside or behind (``hit_bearing``'s)."""
+    """Collisions at a wall, and at a pillar ahead (within ``view_half`` degrees), beside or
+    behind (``hit_bearing``'s degrees)."""
     pillar = degrees[~np.isnan(degrees)]
-    return {"wall": int(np.isnan(degrees).sum()), "in view": int((pillar <= view_half).sum()),
+    return {"wall": int(np.isnan(degrees).sum()), "ahead": int((pillar <= view_half).sum()),
             "beside": int(((pillar > view_half) & (pillar <= 90)).sum()),
             "behind": int((pillar > 90).sum()), **(
                 {"degrees": [round(float(q), 1) for q in np.percentile(pillar, [10, 50, 90])]}

@@ -376,17 +376,17 @@ def test_an_episode_faces_its_goal_when_its_walk_first_heads_within_30_degrees_o
     assert out["left behind"]["faced"] == 1 and out["right"] == {"episodes": 0, "faced": 0}
 
 
-def test_a_collision_is_at_a_wall_or_at_a_pillar_in_view_beside_or_behind_the_last_walk():
+def test_a_collision_is_at_a_wall_or_at_a_pillar_ahead_beside_or_behind_the_last_walk():
     east = np.array([[0, 0, 1], [1, 0, 0], [2, 0, 0], [np.nan] * 3])
     ahead, left = np.array([[2.5, 0.0], [-3.0, 0.0]]), np.array([[2.0, 0.6], [-3.0, 0.0]])
     assert goal_bearing.hit_bearing(east, ahead, 0.2, 5.0, 1) == pytest.approx(0.0)
     assert goal_bearing.hit_bearing(east, left, 0.2, 5.0, 1) == pytest.approx(90.0)
     assert np.isnan(goal_bearing.hit_bearing(east, ahead, 0.2, 2.1, 1))  # the wall is nearer
     out = goal_bearing.hits(np.array([10.0, 45.0, 120.0, np.nan, 20.0]), 30.0)
-    assert {k: out[k] for k in ("wall", "in view", "beside", "behind")} == {
-        "wall": 1, "in view": 2, "beside": 1, "behind": 1}
+    assert {k: out[k] for k in ("wall", "ahead", "beside", "behind")} == {
+        "wall": 1, "ahead": 2, "beside": 1, "behind": 1}
     assert goal_bearing.hits(np.array([np.nan]), 30.0) == {
-        "wall": 1, "in view": 0, "beside": 0, "behind": 0}
+        "wall": 1, "ahead": 0, "beside": 0, "behind": 0}
 
 
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():
