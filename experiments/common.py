@@ -298,10 +298,12 @@ def machine() -> dict:
 
 
 def from_repo(path: Path | str) -> str:
-    """``path`` as meta.json names it: from the repository's root (a shipped policy by name)."""
+    """``path`` as meta.json names it: from the repository's root (a shipped policy by name; a
+    path outside the repository as it is)."""
     if isinstance(path, str) and pretrained.is_shipped(path):
         return f"the shipped policy {path!r}"
-    return str(Path(path).relative_to(REPO))
+    resolved = Path(path).resolve()
+    return str(resolved.relative_to(REPO)) if resolved.is_relative_to(REPO) else str(resolved)
 
 
 def members_of(sweep_dir: Path) -> list[Path]:

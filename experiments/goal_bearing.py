@@ -18,8 +18,8 @@ pillar lay from the last 0.5 s of walking: ahead (within half the camera's field
 the trace holds no heading, so the walk stands for it), beside (up to 90 degrees) or behind.
 
 ``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the
-heading: the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``), a
-bound on what turning round sooner would give this LL.
+heading: the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``): what
+turning round sooner, blind, gives this policy.
 """
 
 from __future__ import annotations

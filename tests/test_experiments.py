@@ -73,6 +73,11 @@ def test_commands_are_named_from_the_repo_root(experiment, tmp_path):
     assert line == "python -m pixels2legs.sweep --out experiments/work/x"
 
 
+def test_a_policy_is_named_from_the_repo_root_or_as_it_is_outside_the_repo(tmp_path):
+    assert common.from_repo(common.REPO / "experiments" / "x") == "experiments/x"
+    assert common.from_repo(tmp_path / "run") == str(tmp_path.resolve() / "run")
+
+
 def test_a_sweep_of_an_earlier_call_keeps_its_command(experiment):
     sweep_dir = experiment.work / "maze-from-scratch"
     sweep_dir.mkdir(parents=True)
