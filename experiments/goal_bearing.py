@@ -40,9 +40,34 @@ BINS = (("right behind", -math.pi, -2.0), ("right", -2.0, -0.6), ("ahead", -0.6,
         ("left", 0.6, 2.0), ("left behind", 2.0, math.pi))
 
 
+def wrapped(angle):
+    """``angle`` (rad) wrapped to (-pi, pi]."""
+    return np.angle(np.exp(1j * angle))
+
+
+def direction(vectors):
+    """The heading (rad) of each (x, y) in the last axis."""
+    return np.arctan2(vectors[..., 1], vectors[..., 0])
+
+
+def degrees_between(a, b):
+    """Degrees between headings ``a`` and ``b`` (rad), in [0, 180]."""
+    return np.degrees(np.abs(wrapped(a - b)))
+
+
+def in_bin(bearings, low: float, high: float):
+    """Whether each bearing lies in [low, high), or [low, pi] for the last bin."""
+    return (bearings >= low) & ((bearings < high) | (high == math.pi))
+
+
+def percentiles(values, digits: int = 2) -> list[float]:
+    """The 10th, 50th and 90th percentiles of ``values``, rounded."""
+    return [round(float(q), digits) for q in np.percentile(values, [10, 50, 90])]
+
+
 def start_bearings(goals, yaws) -> np.ndarray:
     """The goal's bearing (rad, + left) from each start heading; the robot starts at the origin."""
-    return np.angle(np.exp(1j * (np.arctan2(goals[:, 1], goals[:, 0]) - yaws)))
+    return wrapped(direction(goals) - yaws)
 
 
 def line_clear(goals, pillars, pillar_half: float, goal_radius: float, strip: float):
@@ -65,8 +90,7 @@ def breakdown(reasons, returns, bearings, clear) -> dict:
                 "return": round(float(returns[mask].mean()), 3) if mask.any() else None}
 
     goal, hit = reasons == Reason.GOAL, reasons == Reason.COLLISION
-    out = {name: tally((bearings >= low) & ((bearings < high) | (high == math.pi)))
-           for name, low, high in BINS}
+    out = {name: tally(in_bin(bearings, low, high)) for name, low, high in BINS}
     return {**out, "line clear": tally(clear), "line blocked": tally(~clear)}
 
 
@@ -74,15 +98,24 @@ ENDS = (("goal", Reason.GOAL), ("collision", Reason.COLLISION),
         ("time limit", Reason.TIME_LIMIT), ("fell", Reason.FELL))
 
 
+def walked_xy(path: np.ndarray) -> np.ndarray:
+    """The (x, y) of one episode's (blocks, 3) trace up to its end (NaN after it)."""
+    return path[~np.isnan(path[:, 0]), :2]
+
+
+def last_walk(xy: np.ndarray, window: int) -> np.ndarray:
+    """The displacement over the last ``window`` blocks of a walk."""
+    return xy[-1] - xy[max(0, len(xy) - 1 - window)]
+
+
 def path_end(path: np.ndarray, goal: np.ndarray, window: int) -> tuple[float, float, float]:
     """(m walked, m left to the goal, degrees between the walk of the last ``window`` blocks
     and the goal) of one episode's (blocks, 3) trace, NaN after its end."""
-    xy = path[~np.isnan(path[:, 0]), :2]
+    xy = walked_xy(path)
     walked = float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
-    move, to_goal = xy[-1] - xy[max(0, len(xy) - 1 - window)], goal - xy[-1]
-    turn = np.angle(np.exp(1j * (np.arctan2(move[1], move[0])
-                                 - np.arctan2(to_goal[1], to_goal[0]))))
-    return walked, float(np.linalg.norm(to_goal)), float(np.degrees(abs(turn)))
+    to_goal = goal - xy[-1]
+    angle = degrees_between(direction(last_walk(xy, window)), direction(to_goal))
+    return walked, float(np.linalg.norm(to_goal)), float(angle)
 
 
 def ends(reasons, seconds, paths, goals, window: int) -> dict:
@@ -95,8 +128,7 @@ def ends(reasons, seconds, paths, goals, window: int) -> dict:
     for name, reason in ENDS:
         mask = reasons == reason
         out[name] = {"episodes": int(mask.sum()), **{
-            key: [round(float(q), 2) for q in np.percentile(values[mask], [10, 50, 90])]
-            for key, values in columns.items() if mask.any()}}
+            key: percentiles(values[mask]) for key, values in columns.items() if mask.any()}}
     return out
 
 
@@ -104,11 +136,10 @@ def facing_seconds(path: np.ndarray, goal: np.ndarray, window: int, block_s: flo
                    within: float = 30.0) -> float:
     """When (s) one episode's walk over the last ``window`` blocks first heads within
     ``within`` degrees of the goal; NaN if it never does."""
-    xy = path[~np.isnan(path[:, 0]), :2]
+    xy = walked_xy(path)
     move, to_goal = xy[window:] - xy[:-window], goal - xy[window:]
     walking = np.linalg.norm(move, axis=1) > 1e-3
-    angle = np.degrees(np.abs(np.angle(np.exp(1j * (np.arctan2(move[:, 1], move[:, 0])
-                                                    - np.arctan2(to_goal[:, 1], to_goal[:, 0]))))))
+    angle = degrees_between(direction(move), direction(to_goal))
     hits = np.flatnonzero(walking & (angle < within))
     return float((hits[0] + window) * block_s) if hits.size else math.nan
 
@@ -117,11 +148,10 @@ def facing(bearings, seconds) -> dict:
     """Per bearing bin: episodes, how many came to face the goal, and the percentiles of when."""
     out = {}
     for name, low, high in BINS:
-        times = seconds[(bearings >= low) & ((bearings < high) | (high == math.pi))]
+        times = seconds[in_bin(bearings, low, high)]
         faced = times[~np.isnan(times)]
-        out[name] = {"episodes": int(times.size), "faced": int(faced.size), **(
-            {"seconds": [round(float(q), 2) for q in np.percentile(faced, [10, 50, 90])]}
-            if faced.size else {})}
+        out[name] = {"episodes": int(times.size), "faced": int(faced.size),
+                     **({"seconds": percentiles(faced)} if faced.size else {})}
     return out
 
 
@@ -129,13 +159,12 @@ def hit_bearing(path: np.ndarray, pillars: np.ndarray, pillar_half: float, arena
                 window: int) -> float:
     """Degrees between one episode's last walk (over ``window`` blocks) and the pillar nearest
     its end; NaN where a wall is nearer than every pillar's face."""
-    xy = path[~np.isnan(path[:, 0]), :2]
-    move, offsets = xy[-1] - xy[max(0, len(xy) - 1 - window)], pillars - xy[-1]
+    xy = walked_xy(path)
+    offsets = pillars - xy[-1]
     nearest = offsets[np.argmin(np.linalg.norm(offsets, axis=1))]
     if arena_half - np.max(np.abs(xy[-1])) < np.linalg.norm(nearest) - pillar_half:
         return math.nan
-    turn = np.arctan2(nearest[1], nearest[0]) - np.arctan2(move[1], move[0])
-    return float(np.degrees(abs(np.angle(np.exp(1j * turn)))))
+    return float(degrees_between(direction(nearest), direction(last_walk(xy, window))))
 
 
 def hits(degrees, view_half: float) -> dict:
@@ -144,9 +173,8 @@ def hits(degrees, view_half: float) -> dict:
     pillar = degrees[~np.isnan(degrees)]
     return {"wall": int(np.isnan(degrees).sum()), "ahead": int((pillar <= view_half).sum()),
             "beside": int(((pillar > view_half) & (pillar <= 90)).sum()),
-            "behind": int((pillar > 90).sum()), **(
-                {"degrees": [round(float(q), 1) for q in np.percentile(pillar, [10, 50, 90])]}
-                if pillar.size else {})}
+            "behind": int((pillar > 90).sum()),
+            **({"degrees": percentiles(pillar, 1)} if pillar.size else {})}
 
 
 def parse_args(argv=None) -> argparse.Namespace:
