@@ -6,17 +6,20 @@
 # SCORE_S, EPISODES, PILLARS, LOG (the training log's name in $OUT, default resume), FROM (the
 # run's committed copy, `experiments/keep_run.py`'s DEST: copied to RUN where RUN is missing, as
 # in a new checkout), START (train flags that begin RUN where it is missing and FROM is not
-# given, split on spaces, e.g. a branch with --init-from CHECKPOINT; the call then trains it on)
+# given, split on spaces, e.g. a branch with --init-from CHECKPOINT; one train process begins
+# and trains it)
 source experiments/gpu/common.sh
 if [ -n "$FROM" ] && [ ! -d "$RUN" ]; then
   mkdir -p "$(dirname "$RUN")" && cp -r "$FROM" "$RUN" && echo "resuming $RUN from $FROM"
 fi
-if [ -n "$START" ] && [ ! -d "$RUN" ]; then  # its checkpoint 0, then the resume below trains it
-  python3 -m pixels2legs.train $START --run-dir "$RUN" --iterations 0 2>&1 | quiet | tail -3
+begin=(--resume "${RUN:?set RUN to a run directory}")
+if [ -n "$START" ] && [ ! -d "$RUN" ]; then  # one process begins it and trains (no second compile)
+  begin=($START --run-dir "$RUN")
 fi
-[ -d "${RUN:?set RUN to a run directory}" ] || { echo "no run directory $RUN" >&2; exit 1; }
-timeout ${TRAIN_S:-420} python3 -m pixels2legs.train --resume "$RUN" --iterations 2000 \
+[ -d "$RUN" ] || [ -n "$START" ] || { echo "no run directory $RUN" >&2; exit 1; }
+timeout ${TRAIN_S:-420} python3 -m pixels2legs.train "${begin[@]}" --iterations 2000 \
   --minutes ${MINUTES:-6} 2>&1 | quiet | tee "$OUT/${LOG:-resume}.log" | tail -5
+[ -d "$RUN" ] || { echo "train made no run directory $RUN" >&2; exit 1; }
 for P in ${PILLARS:-own}; do
   among=(); [ "$P" = own ] || among=(--pillars "$P")
   touch "$OUT/.scoring"
