@@ -2,7 +2,7 @@
 line to the goal is clear?
 
     python experiments/goal_bearing.py CHECKPOINT [--episodes 64] [--pillars 40]
-        [--goal-reward paper] [--turn-first RAD]
+        [--goal-reward paper] [--turn-first RAD] [--flank-reflex M] [--camera-fov DEG]
 
 Runs the checkpoint's own HL and LL on the evaluation worlds (``evaluate``'s seed) and prints one
 JSON line: success, collisions and mean return (the paper's reward unless ``--goal-reward``
@@ -14,12 +14,19 @@ from the goal (m), and at what angle between the last 0.5 s of walking and the g
 as 10th, 50th and 90th percentiles. Under ``facing``, per bearing bin: how many episodes come to
 walk within 30 degrees of the goal (over 0.5 s), and after how many seconds (percentiles).
 Under ``hits``, for the collisions: how many end at a wall, and for the rest where the nearest
-pillar lay from the last 0.5 s of walking: ahead (within half the camera's field of view;
-the trace holds no heading, so the walk stands for it), beside (up to 90 degrees) or behind.
+pillar lay from the trunk's heading at the last HL block: ahead (within half the camera's
+field of view), beside (up to 90 degrees) or behind; and for those beside, how many were never
+in view (the pillar's centre within the view and the camera's range of the lens at a block
+start) and how many seconds before the end they last were.
 
 ``--turn-first RAD`` overrules the learned HL while the goal lies more than RAD off the
 heading: the LL then holds its sharpest turn towards it (``oracle_hl.with_turn_first``): what
-turning round sooner, blind, gives this policy.
+turning round sooner, blind, gives this policy. ``--flank-reflex M`` overrules it while a
+pillar lies within M m beside the trunk, out of the camera's view: the LL then holds its
+sharpest turn away from it (``oracle_hl.with_flank_reflex``), what knowing of the pillar
+being passed would give. ``--camera-fov DEG`` shows the trained HL a camera of that field of
+view instead of its own (the image keeps its size): whether a wider view would serve it
+without retraining.
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ import numpy as np
 
 import goal_paths
 import oracle_hl
-from pixels2legs.envs import maze
+from pixels2legs.envs import maze, world
 from pixels2legs.envs.world import Reason
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation
 
@@ -99,7 +106,7 @@ ENDS = (("goal", Reason.GOAL), ("collision", Reason.COLLISION),
 
 
 def walked_xy(path: np.ndarray) -> np.ndarray:
-    """The (x, y) of one episode's (blocks, 3) trace up to its end (NaN after it)."""
+    """The (x, y) of one episode's (blocks, 4) trace up to its end (NaN after it)."""
     return path[~np.isnan(path[:, 0]), :2]
 
 
@@ -110,7 +117,7 @@ def last_walk(xy: np.ndarray, window: int) -> np.ndarray:
 
 def path_end(path: np.ndarray, goal: np.ndarray, window: int) -> tuple[float, float, float]:
     """(m walked, m left to the goal, degrees between the walk of the last ``window`` blocks
-    and the goal) of one episode's (blocks, 3) trace, NaN after its end."""
+    and the goal) of one episode's (blocks, 4) trace, NaN after its end."""
     xy = walked_xy(path)
     walked = float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
     to_goal = goal - xy[-1]
@@ -155,26 +162,66 @@ def facing(bearings, seconds) -> dict:
     return out
 
 
-def hit_bearing(path: np.ndarray, pillars: np.ndarray, pillar_half: float, arena_half: float,
-                window: int) -> float:
-    """Degrees between one episode's last walk (over ``window`` blocks) and the pillar nearest
-    its end; NaN where a wall is nearer than every pillar's face."""
-    xy = walked_xy(path)
-    offsets = pillars - xy[-1]
-    nearest = offsets[np.argmin(np.linalg.norm(offsets, axis=1))]
-    if arena_half - np.max(np.abs(xy[-1])) < np.linalg.norm(nearest) - pillar_half:
-        return math.nan
-    return float(degrees_between(direction(nearest), direction(last_walk(xy, window))))
+def nearest_pillar(path: np.ndarray, pillars: np.ndarray, pillar_half: float,
+                   arena_half: float) -> int | None:
+    """The index of the pillar nearest one episode's end; None where a wall is nearer than
+    every pillar's face."""
+    end = walked_xy(path)[-1]
+    distance = np.linalg.norm(pillars - end, axis=1)
+    if arena_half - np.max(np.abs(end)) < distance.min() - pillar_half:
+        return None
+    return int(np.argmin(distance))
 
 
-def hits(degrees, view_half: float) -> dict:
-    """Collisions at a wall, and at a pillar ahead (within ``view_half`` degrees), beside or
-    behind (``hit_bearing``'s degrees)."""
-    pillar = degrees[~np.isnan(degrees)]
-    return {"wall": int(np.isnan(degrees).sum()), "ahead": int((pillar <= view_half).sum()),
-            "beside": int(((pillar > view_half) & (pillar <= 90)).sum()),
-            "behind": int((pillar > 90).sum()),
-            **({"degrees": percentiles(pillar, 1)} if pillar.size else {})}
+def pillar_bearings(path: np.ndarray, pillar: np.ndarray) -> np.ndarray:
+    """Degrees between the trunk's heading and ``pillar`` at each block start of one episode's
+    trace, up to its end."""
+    marks = path[~np.isnan(path[:, 0])]
+    return degrees_between(direction(pillar - marks[:, :2]), marks[:, 3])
+
+
+def last_seen(path: np.ndarray, pillar: np.ndarray, view_half: float, reach: float,
+              block_s: float, lens_ahead: float = 0.0) -> float:
+    """Seconds between the last block start at which ``pillar``'s centre lay in view (within
+    ``view_half`` degrees of the heading and ``reach`` m of the lens, ``lens_ahead`` m in front
+    of the trunk's centre) and the end of one episode's trace; NaN if it never did."""
+    marks = path[~np.isnan(path[:, 0])]
+    lens = marks[:, :2] + lens_ahead * np.stack([np.cos(marks[:, 3]), np.sin(marks[:, 3])], 1)
+    near = np.linalg.norm(pillar - lens, axis=1) <= reach
+    off = degrees_between(direction(pillar - lens), marks[:, 3])
+    seen = np.flatnonzero(near & (off <= view_half))
+    return float((len(marks) - 1 - seen[-1]) * block_s) if seen.size else math.nan
+
+
+def hits(degrees, seen_s, view_half: float) -> dict:
+    """Collisions at a wall (``degrees`` NaN), and at a pillar ahead (within ``view_half``
+    degrees of the heading at the last block start), beside (up to 90 degrees) or behind; for
+    those beside, how many were never in view and how long before the end they last were."""
+    pillar = ~np.isnan(degrees)
+    beside = pillar & (degrees > view_half) & (degrees <= 90)
+    seen = beside & ~np.isnan(seen_s)
+    return {"wall": int((~pillar).sum()), "ahead": int((pillar & (degrees <= view_half)).sum()),
+            "beside": int(beside.sum()), "behind": int((pillar & (degrees > 90)).sum()),
+            **({"degrees": percentiles(degrees[pillar], 1)} if pillar.any() else {}),
+            "beside never seen": int((beside & ~seen).sum()),
+            **({"beside last seen s": percentiles(seen_s[seen])} if seen.any() else {})}
+
+
+def collision_hits(paths, pillars, reasons, task, block_s: float) -> dict:
+    """``hits`` of every collision: its nearest pillar's bearing from the heading at the last
+    block start, and when it was last in the camera's view."""
+    camera, half = task.config.camera, task.config.pillar_size / 2
+    lens_ahead = float(task.model.site_pos[world.head_site(task.model)][0])
+    rows = []  # (degrees off the heading, seconds since in view) of each collision
+    for path, pillar_xy in zip(paths[reasons == Reason.COLLISION],
+                               pillars[reasons == Reason.COLLISION]):
+        index = nearest_pillar(path, pillar_xy, half, task.config.arena / 2)
+        rows.append((math.nan, math.nan) if index is None else (
+            float(pillar_bearings(path, pillar_xy[index])[-1]),
+            last_seen(path, pillar_xy[index], camera.fov_deg / 2, camera.max_range, block_s,
+                      lens_ahead)))
+    degrees, seen_s = np.array(rows, float).reshape(-1, 2).T
+    return hits(degrees, seen_s, camera.fov_deg / 2)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -187,18 +234,29 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help="the reward the returns are counted in")
     parser.add_argument("--turn-first", type=float, default=None, metavar="RAD",
                         help="turn on the spot first while the goal is more than RAD off")
+    parser.add_argument("--flank-reflex", type=float, default=None, metavar="M",
+                        help="turn away from a pillar within M m beside the trunk (out of view)")
+    parser.add_argument("--camera-fov", type=float, default=None, metavar="DEG",
+                        help="show the trained HL a camera of this field of view instead")
     return parser.parse_args(argv)
 
 
 def scored_policy(args) -> tuple[Evaluation, dict]:
-    """The checkpoint's evaluation on goal finding (its HL overruled with ``--turn-first``),
-    and what overrules it."""
+    """The checkpoint's evaluation on goal finding (its camera replaced with ``--camera-fov``,
+    its HL overruled with ``--turn-first`` and ``--flank-reflex``), and what was changed."""
     scored = Evaluation(args.checkpoint).on("goal", pillars=args.pillars,
                                             goal_reward=args.goal_reward)
-    if args.turn_first is None:
-        return scored, {}
-    scored, right, left = oracle_hl.with_turn_first(scored, args.turn_first)
-    return scored, {"turn_first": {"off_rad": args.turn_first, "right": right, "left": left}}
+    changed = {}
+    if args.camera_fov is not None:
+        scored = oracle_hl.with_camera(scored, args.camera_fov)
+        changed["camera_fov_deg"] = args.camera_fov
+    if args.turn_first is not None:
+        scored, right, left = oracle_hl.with_turn_first(scored, args.turn_first)
+        changed["turn_first"] = {"off_rad": args.turn_first, "right": right, "left": left}
+    if args.flank_reflex is not None:
+        scored, right, left = oracle_hl.with_flank_reflex(scored, args.flank_reflex)
+        changed["flank_reflex"] = {"reach_m": args.flank_reflex, "right": right, "left": left}
+    return scored, changed
 
 
 def main(argv=None) -> None:
@@ -208,7 +266,7 @@ def main(argv=None) -> None:
     pillars = np.asarray(worlds.geom_pos[:, task.pillars, :2])
     half = task.config.pillar_size / 2
     clear = line_clear(goals, pillars, half, task.config.goal_radius, args.strip)
-    scored, overruled = scored_policy(args)
+    scored, changed = scored_policy(args)
     episodes = scored.run(args.episodes, EVALUATION_SEED)
     reasons = np.asarray(episodes.reason).reshape(-1)
     returns = np.asarray(episodes.returns).reshape(-1)
@@ -219,15 +277,13 @@ def main(argv=None) -> None:
     paths, bearings = np.asarray(episodes.path)[0], start_bearings(goals, yaws)
     faced = np.array([facing_seconds(path, goal, window, block_s)
                       for path, goal in zip(paths, goals)])
-    collided = reasons == Reason.COLLISION
-    degrees = np.array([hit_bearing(path, pillar, half, task.config.arena / 2, window)
-                        for path, pillar in zip(paths[collided], pillars[collided])])
     print(json.dumps({"checkpoint": args.checkpoint, "pillars": args.pillars,
-                      "goal_reward": args.goal_reward, "episodes": args.episodes, **overruled,
+                      "goal_reward": args.goal_reward, "episodes": args.episodes, **changed,
                       **breakdown(reasons, returns, bearings, clear),
                       "ends": ends(reasons, seconds, paths, goals, window),
                       "facing": facing(bearings, faced),
-                      "hits": hits(degrees, task.config.camera.fov_deg / 2)}))
+                      "hits": collision_hits(paths, pillars, reasons, hierarchy.task,
+                                             block_s)}))
 
 
 if __name__ == "__main__":

@@ -66,12 +66,26 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
 
 
 def with_think(evaluation: Evaluation, think) -> Evaluation:
-    """A copy of ``evaluation`` whose HL pass is ``think(params, norm, walker)``. Its trainer
-    and hierarchy are copies with their own compiled episodes and iteration: trainers are
-    shared by shape within a process, and a compiled program would keep the HL it was traced
-    with."""
+    """A copy of ``evaluation`` whose HL pass is ``think(params, norm, walker)``."""
+    return with_hierarchy(evaluation, think=think)
+
+
+def with_camera(evaluation: Evaluation, fov_deg: float) -> Evaluation:
+    """A copy of ``evaluation`` whose camera spans ``fov_deg`` degrees (the same image size,
+    so the trained HL reads it unchanged)."""
+    task = evaluation.trainer.hierarchy.task
+    view = dataclasses.replace(task.config.camera, fov_deg=fov_deg)
+    return with_hierarchy(evaluation,
+                          task=type(task)(dataclasses.replace(task.config, camera=view)))
+
+
+def with_hierarchy(evaluation: Evaluation, **attributes) -> Evaluation:
+    """A copy of ``evaluation`` whose hierarchy has ``attributes`` set. Its trainer and
+    hierarchy are copies with their own compiled episodes and iteration: trainers are shared
+    by shape within a process, and a compiled program would keep what it was traced with."""
     hierarchy = copy.copy(evaluation.trainer.hierarchy)
-    hierarchy.think = think
+    for name, value in attributes.items():
+        setattr(hierarchy, name, value)
     trainer = copy.copy(evaluation.trainer)
     trainer.hierarchy = hierarchy
     trainer.episodes = trainer.jit(hierarchy.run, static_argnums=3)
@@ -115,6 +129,48 @@ def turn_first(out: policy.HighOutput, bearing, off: float, right, left) -> poli
     heading, the ``right`` or ``left`` turn towards it for the shortest duration."""
     overrule = jnp.abs(bearing) > off
     turn = jnp.where(bearing > 0, jnp.asarray(left), jnp.asarray(right))
+    return policy.HighOutput(jnp.where(overrule, turn, out.command),
+                             jnp.where(overrule, jnp.float32(-1.0), out.duration))
+
+
+def with_flank_reflex(evaluation: Evaluation, reach: float) -> tuple[Evaluation, tuple, tuple]:
+    """(``evaluation`` whose learned HL is overruled while a pillar's centre lies within
+    ``reach`` m beside the trunk (outside the camera's view, up to 90 degrees off the heading):
+    then the LL holds its sharpest turn away from it; the right turn, the left turn).
+    A probe of what knowing about the pillar being passed would give; the HL is not told."""
+    task = evaluation.trainer.hierarchy.task
+    view_half = math.radians(task.config.camera.fov_deg / 2)
+    right, left = sharpest_turns(evaluation)
+    learned = evaluation.trainer.hierarchy.think
+
+    def think(params, norm, walker):
+        data = walker.env.data
+        side = flank_side(robot.trunk_xy(data), robot.trunk_yaw(data),
+                          walker.env.world.geom_pos[task.pillars, :2], view_half, reach)
+        return flank_reflex(learned(params, norm, walker), side, right, left)
+
+    return with_think(evaluation, think), right, left
+
+
+def flank_side(xy, yaw, pillars, view_half: float, reach: float):
+    """+1 where the nearest pillar beside a trunk at ``xy`` facing ``yaw`` lies on its left, -1
+    on its right, 0 where none does: beside is within ``reach`` m and more than ``view_half``
+    rad but at most 90 degrees off the heading (``goal_bearing.hits``' beside)."""
+    offset = pillars - xy
+    c, s = jnp.cos(yaw), jnp.sin(yaw)
+    ahead, left = offset[:, 0] * c + offset[:, 1] * s, offset[:, 1] * c - offset[:, 0] * s
+    off = jnp.abs(jnp.arctan2(left, ahead))
+    distance = jnp.hypot(ahead, left)
+    beside = (off > view_half) & (off <= math.pi / 2) & (distance <= reach)
+    nearest = jnp.argmin(jnp.where(beside, distance, jnp.inf))
+    return jnp.where(jnp.any(beside), jnp.sign(left[nearest]), 0.0)
+
+
+def flank_reflex(out: policy.HighOutput, side, right, left) -> policy.HighOutput:
+    """``out``, or where a pillar lies beside (``side`` +1 left, -1 right), the turn away from
+    it for the shortest duration."""
+    turn = jnp.where(side > 0, jnp.asarray(right), jnp.asarray(left))
+    overrule = side != 0
     return policy.HighOutput(jnp.where(overrule, turn, out.command),
                              jnp.where(overrule, jnp.float32(-1.0), out.duration))
 

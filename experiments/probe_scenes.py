@@ -18,7 +18,7 @@ it than the open floor does.
 
 Writes ``DIR/<distance>/<scene>.png``, ``DIR/probe-<distance>.png`` (``probe_hl``'s figure)
 and ``DIR/probe.json``.
-The default is the best goal policy so far (not solved): the progress branch's kept run, at its
+The default is a goal policy at 44% (not solved): the 3-world progress branch's kept run, at its
 latest checkpoint; ``probe.json`` names the iteration.
 """
 
@@ -128,7 +128,7 @@ def main(argv=None) -> dict:
     p.add_argument("--out", type=Path, default=REPO / "experiments/results/probe_scenes")
     args = p.parse_args(argv)
     checkpoint = args.checkpoint or DEFAULT
-    evaluation = Evaluation(args.checkpoint or REPO / DEFAULT)
+    evaluation = Evaluation(checkpoint if args.checkpoint else REPO / checkpoint)
     if evaluation.config.task != "goal" or evaluation.config.task_frame != "robot":
         p.error(f"{checkpoint} is not a goal-finding policy with --task-frame robot")
     evaluation = evaluation.on(pillars=maze.MazeConfig.num_pillars)  # pillars to place

@@ -2,8 +2,10 @@
 kept and how ``meta.json`` adds up over calls. No training, no compilation."""
 
 import argparse
+import functools
 import importlib.metadata
 import json
+import math
 import shutil
 import sys
 from pathlib import Path
@@ -381,17 +383,49 @@ def test_an_episode_faces_its_goal_when_its_walk_first_heads_within_30_degrees_o
     assert out["left behind"]["faced"] == 1 and out["right"] == {"episodes": 0, "faced": 0}
 
 
-def test_a_collision_is_at_a_wall_or_at_a_pillar_ahead_beside_or_behind_the_last_walk():
-    east = np.array([[0, 0, 1], [1, 0, 0], [2, 0, 0], [np.nan] * 3])
-    ahead, left = np.array([[2.5, 0.0], [-3.0, 0.0]]), np.array([[2.0, 0.6], [-3.0, 0.0]])
-    assert goal_bearing.hit_bearing(east, ahead, 0.2, 5.0, 1) == pytest.approx(0.0)
-    assert goal_bearing.hit_bearing(east, left, 0.2, 5.0, 1) == pytest.approx(90.0)
-    assert np.isnan(goal_bearing.hit_bearing(east, ahead, 0.2, 2.1, 1))  # the wall is nearer
-    out = goal_bearing.hits(np.array([10.0, 45.0, 120.0, np.nan, 20.0]), 30.0)
+def test_a_collision_is_at_a_wall_or_at_a_pillar_ahead_beside_or_behind_the_heading():
+    east = np.array([[0, 0, 1, 0], [1, 0, 0, 0], [2, 0, 0, 0], [np.nan] * 4])
+    pillars = np.array([[2.5, 0.0], [-3.0, 0.0]])
+    assert goal_bearing.nearest_pillar(east, pillars, 0.2, 5.0) == 0
+    assert goal_bearing.nearest_pillar(east, pillars, 0.2, 2.1) is None  # the wall is nearer
+    np.testing.assert_allclose(goal_bearing.pillar_bearings(east, np.array([2.0, 0.6])),
+                               [16.7, 31.0, 90.0], atol=0.1)
+    turned_left = east.copy()
+    turned_left[2, 3] = np.pi / 2  # the trunk faces north at the end: the pillar is ahead
+    assert goal_bearing.pillar_bearings(turned_left, np.array([2.0, 0.6]))[-1] == 0.0
+    out = goal_bearing.hits(np.array([10.0, 45.0, 120.0, np.nan, 20.0, 60.0]),
+                            np.array([0.0, 0.2, np.nan, np.nan, 0.0, np.nan]), 30.0)
+    assert out == {"wall": 1, "ahead": 2, "beside": 2, "behind": 1, "degrees": [14.0, 45.0, 96.0],
+                   "beside never seen": 1, "beside last seen s": [0.2, 0.2, 0.2]}
+    assert goal_bearing.hits(np.array([np.nan]), np.array([np.nan]), 30.0) == {
+        "wall": 1, "ahead": 0, "beside": 0, "behind": 0, "beside never seen": 0}
+
+
+def test_each_collision_is_placed_by_its_nearest_pillar_and_when_that_pillar_was_in_view():
+    from pixels2legs.envs import tasks
+    from pixels2legs.envs.world import Reason
+    task = tasks.make("goal")  # 60 degree camera, 4 m range, the lens 0.29 m ahead
+    east = np.array([[0, 0, 1, 0], [1, 0, 0, 0], [2, 0, 0, 0], [np.nan] * 4])
+    at_wall = east + np.array([4.0, 0, 0, 0])  # ends 0.5 m from the east wall
+    paths = np.stack([east, east, at_wall])
+    beside = np.array([[2.2, 0.45], [-5.0, -5.0]])  # 64 degrees left at the end
+    pillars = np.stack([beside, beside, np.array([[-5.0, -5.0], [-5.0, 5.0]])])
+    reasons = np.array([Reason.COLLISION, Reason.GOAL, Reason.COLLISION])
+    out = goal_bearing.collision_hits(paths, pillars, reasons, task, 0.1)
     assert {k: out[k] for k in ("wall", "ahead", "beside", "behind")} == {
-        "wall": 1, "ahead": 2, "beside": 1, "behind": 1}
-    assert goal_bearing.hits(np.array([np.nan]), 30.0) == {
-        "wall": 1, "ahead": 0, "beside": 0, "behind": 0}
+        "wall": 1, "ahead": 0, "beside": 1, "behind": 0}
+    assert out["beside never seen"] == 0 and out["beside last seen s"] == [0.1] * 3
+
+
+def test_a_pillar_was_last_seen_at_the_last_block_start_that_had_it_in_view_and_in_reach():
+    east = np.array([[0, 0, 1, 0], [1, 0, 0, 0], [2, 0, 0, 0], [np.nan] * 4])
+    beside = np.array([2.0, 0.6])  # 17 and 31 degrees off, then 90
+    assert goal_bearing.last_seen(east, beside, 30.0, 4.0, 0.1) == pytest.approx(0.2)
+    assert goal_bearing.last_seen(east, beside, 35.0, 4.0, 0.1) == pytest.approx(0.1)
+    # from a lens 0.5 m ahead the pillar lies 22, then 50 degrees off
+    assert goal_bearing.last_seen(east, beside, 35.0, 4.0, 0.1, 0.5) == pytest.approx(0.2)
+    assert np.isnan(goal_bearing.last_seen(east, beside, 30.0, 1.0, 0.1))  # out of reach
+    assert np.isnan(goal_bearing.last_seen(east, np.array([-3.0, 0.0]), 30.0, 4.0, 0.1))
 
 
 def test_the_walk_to_a_goal_is_the_corner_distance_in_the_open_and_longer_round_pillars():
@@ -503,6 +537,19 @@ def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer
     assert float(first.trainer.hierarchy.think(None, None, None).duration) == -1.0
 
 
+def test_a_wider_camera_is_shown_to_a_copy_of_the_policy_and_changes_what_it_sees():
+    import jax
+
+    from pixels2legs.learn.evaluation import Evaluation
+    base = Evaluation("maze")
+    wide = oracle_hl.with_camera(base, 120.0)
+    own, seen = base.trainer.hierarchy.task, wide.trainer.hierarchy.task
+    assert (own.config.camera.fov_deg, seen.config.camera.fov_deg) == (60.0, 120.0)
+    assert seen.camera.resolution == own.camera.resolution
+    env = own.reset(jax.random.key(0))
+    assert not np.allclose(own.depth(env), seen.depth(env))
+
+
 def test_training_the_ll_under_a_rule_starts_from_the_checkpoint_with_only_the_ll_trainable(runs):
     from pixels2legs.learn import checkpoints
     from pixels2legs.learn.evaluation import Evaluation
@@ -607,6 +654,27 @@ def test_turning_first_overrules_the_hl_only_while_the_goal_is_further_off_than_
     for bearing, turn in ((2.5, left), (-1.2, right)):
         overruled = oracle_hl.turn_first(out, bearing, 1.0, right, left)
         assert np.allclose(overruled.command, turn) and float(overruled.duration) == -1.0
+
+
+def test_the_flank_reflex_turns_away_from_the_nearest_pillar_beside_and_not_from_one_in_view():
+    import jax.numpy as jnp
+
+    from pixels2legs.learn import policy
+    half, east = math.radians(30), jnp.zeros(2)
+    side = functools.partial(oracle_hl.flank_side, east, 0.0, view_half=half, reach=0.8)
+    assert float(side(jnp.array([[0.3, 0.5], [9.0, 9.0]]))) == 1.0  # 59 degrees left
+    assert float(side(jnp.array([[0.3, 0.5], [0.0, -0.4]]))) == -1.0  # the nearer, right
+    assert float(side(jnp.array([[0.6, 0.1]]))) == 0.0  # in view
+    assert float(side(jnp.array([[-0.3, 0.5]]))) == 0.0  # behind the side
+    assert float(side(jnp.array([[0.3, 0.9]]))) == 0.0  # out of reach
+    north = oracle_hl.flank_side(east, math.pi / 2, jnp.array([[0.5, 0.3]]), half, 0.8)
+    assert float(north) == -1.0  # the trunk faces north: east of it is its right
+    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5))
+    right, left = (-0.6, -0.8), (1.0, -0.4)
+    assert np.allclose(oracle_hl.flank_reflex(out, 1.0, right, left).command, right)
+    assert np.allclose(oracle_hl.flank_reflex(out, -1.0, right, left).command, left)
+    kept = oracle_hl.flank_reflex(out, 0.0, right, left)
+    assert np.allclose(kept.command, [0.3, 0.1]) and float(kept.duration) == 0.5
 
 
 def test_turning_first_needs_the_robot_frame():

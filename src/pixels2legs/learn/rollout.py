@@ -112,7 +112,8 @@ class Episodes:
     sums: ars.ObservationSums
     blocks: jax.Array  # blocks the batch ran before every episode had ended
     world: World  # each episode's world (for pictures; unused outputs cost nothing under jit)
-    path: jax.Array | None  # (..., blocks, 3): x, y and 1 where the HL decided; NaN after the end
+    path: jax.Array | None  # (..., blocks, 4): x, y, 1 where the HL decided, and the trunk's
+    # yaw, at each block's start; NaN after the end
 
 
 class Hierarchy:
@@ -194,7 +195,9 @@ class Hierarchy:
 
     def block(self, params, norm, walker: Walker):
         walker, due = self.decide(params, norm, walker)
-        mark = jnp.concatenate([robot.trunk_xy(walker.env.data), due[None].astype(jnp.float32)])
+        data = walker.env.data
+        mark = jnp.concatenate([robot.trunk_xy(data), due[None].astype(jnp.float32),
+                                robot.trunk_yaw(data)[None]])
         mark = jnp.where(walker.env.done, jnp.nan, mark)
 
         def one(w, _):
@@ -214,7 +217,7 @@ class Hierarchy:
             return jax.vmap(jax.vmap(f, (None, None, 0)), (0, None, 0))
 
         walkers = jax.vmap(jax.vmap(self.start))(keys)
-        path = jnp.full(keys.shape[:2] + (self.num_blocks, 3), jnp.nan) if trace else None
+        path = jnp.full(keys.shape[:2] + (self.num_blocks, 4), jnp.nan) if trace else None
         horizon = self.task.max_steps if horizon is None else horizon
 
         def running(carry):
