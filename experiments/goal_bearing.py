@@ -105,9 +105,14 @@ ENDS = (("goal", Reason.GOAL), ("collision", Reason.COLLISION),
         ("time limit", Reason.TIME_LIMIT), ("fell", Reason.FELL))
 
 
+def walked_marks(path: np.ndarray) -> np.ndarray:
+    """The rows of one episode's (blocks, 4) trace up to its end (NaN after it)."""
+    return path[~np.isnan(path[:, 0])]
+
+
 def walked_xy(path: np.ndarray) -> np.ndarray:
-    """The (x, y) of one episode's (blocks, 4) trace up to its end (NaN after it)."""
-    return path[~np.isnan(path[:, 0]), :2]
+    """The (x, y) of one episode's (blocks, 4) trace up to its end."""
+    return walked_marks(path)[:, :2]
 
 
 def last_walk(xy: np.ndarray, window: int) -> np.ndarray:
@@ -176,7 +181,7 @@ def nearest_pillar(path: np.ndarray, pillars: np.ndarray, pillar_half: float,
 def pillar_bearings(path: np.ndarray, pillar: np.ndarray) -> np.ndarray:
     """Degrees between the trunk's heading and ``pillar`` at each block start of one episode's
     trace, up to its end."""
-    marks = path[~np.isnan(path[:, 0])]
+    marks = walked_marks(path)
     return degrees_between(direction(pillar - marks[:, :2]), marks[:, 3])
 
 
@@ -185,7 +190,7 @@ def last_seen(path: np.ndarray, pillar: np.ndarray, view_half: float, reach: flo
     """Seconds between the last block start at which ``pillar``'s centre lay in view (within
     ``view_half`` degrees of the heading and ``reach`` m of the lens, ``lens_ahead`` m in front
     of the trunk's centre) and the end of one episode's trace; NaN if it never did."""
-    marks = path[~np.isnan(path[:, 0])]
+    marks = walked_marks(path)
     lens = marks[:, :2] + lens_ahead * np.stack([np.cos(marks[:, 3]), np.sin(marks[:, 3])], 1)
     near = np.linalg.norm(pillar - lens, axis=1) <= reach
     off = degrees_between(direction(pillar - lens), marks[:, 3])

@@ -127,9 +127,13 @@ def with_turn_first(evaluation: Evaluation, off: float) -> tuple[Evaluation, tup
 def turn_first(out: policy.HighOutput, bearing, off: float, right, left) -> policy.HighOutput:
     """``out``, or while the goal's ``bearing`` (rad, + left) is more than ``off`` from the
     heading, the ``right`` or ``left`` turn towards it for the shortest duration."""
-    overrule = jnp.abs(bearing) > off
-    turn = jnp.where(bearing > 0, jnp.asarray(left), jnp.asarray(right))
-    return policy.HighOutput(jnp.where(overrule, turn, out.command),
+    return overruled(out, jnp.abs(bearing) > off,
+                     jnp.where(bearing > 0, jnp.asarray(left), jnp.asarray(right)))
+
+
+def overruled(out: policy.HighOutput, overrule, command) -> policy.HighOutput:
+    """``out``, or where ``overrule``, ``command`` for the shortest duration."""
+    return policy.HighOutput(jnp.where(overrule, command, out.command),
                              jnp.where(overrule, jnp.float32(-1.0), out.duration))
 
 
@@ -156,9 +160,7 @@ def flank_side(xy, yaw, pillars, view_half: float, reach: float):
     """+1 where the nearest pillar beside a trunk at ``xy`` facing ``yaw`` lies on its left, -1
     on its right, 0 where none does: beside is within ``reach`` m and more than ``view_half``
     rad but at most 90 degrees off the heading (``goal_bearing.hits``' beside)."""
-    offset = pillars - xy
-    c, s = jnp.cos(yaw), jnp.sin(yaw)
-    ahead, left = offset[:, 0] * c + offset[:, 1] * s, offset[:, 1] * c - offset[:, 0] * s
+    ahead, left = in_trunk_frame(pillars - xy, yaw)
     off = jnp.abs(jnp.arctan2(left, ahead))
     distance = jnp.hypot(ahead, left)
     beside = (off > view_half) & (off <= math.pi / 2) & (distance <= reach)
@@ -169,10 +171,7 @@ def flank_side(xy, yaw, pillars, view_half: float, reach: float):
 def flank_reflex(out: policy.HighOutput, side, right, left) -> policy.HighOutput:
     """``out``, or where a pillar lies beside (``side`` +1 left, -1 right), the turn away from
     it for the shortest duration."""
-    turn = jnp.where(side > 0, jnp.asarray(right), jnp.asarray(left))
-    overrule = side != 0
-    return policy.HighOutput(jnp.where(overrule, turn, out.command),
-                             jnp.where(overrule, jnp.float32(-1.0), out.duration))
+    return overruled(out, side != 0, jnp.where(side > 0, jnp.asarray(right), jnp.asarray(left)))
 
 
 def with_oracle(evaluation: Evaluation, rule: hl_rule.Rule):
@@ -231,10 +230,13 @@ def map_points(xy, yaw, pillars, pillar_half: float, arena_half: float):
     boxes = jnp.concatenate([jax.vmap(outline, (0, None, None))(pillars, pillar_half,
                                                                    pillar_half).reshape(-1, 2),
                              outline(jnp.zeros(2), arena_half, arena_half)])
-    offset = boxes - xy
+    return (*in_trunk_frame(boxes - xy, yaw), jnp.ones(len(boxes), bool))
+
+
+def in_trunk_frame(offsets, yaw):
+    """(ahead, left) in m of world-axis ``offsets`` (N, 2) from a trunk facing ``yaw``."""
     c, s = jnp.cos(yaw), jnp.sin(yaw)
-    return (offset[:, 0] * c + offset[:, 1] * s, offset[:, 1] * c - offset[:, 0] * s,
-            jnp.ones(len(boxes), bool))
+    return offsets[:, 0] * c + offsets[:, 1] * s, offsets[:, 1] * c - offsets[:, 0] * s
 
 
 def with_gap(evaluation: Evaluation, rule: hl_rule.Rule, reach: float, width: float,
