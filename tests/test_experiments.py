@@ -21,6 +21,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import ars_signal  # noqa: E402
 import best_member  # noqa: E402
+import climb  # noqa: E402
 import common  # noqa: E402
 import goal_bearing  # noqa: E402
 import goal_bound  # noqa: E402
@@ -204,6 +205,18 @@ def test_best_member_ranks_a_sweeps_members_by_their_last_training_returns(tmp_p
     assert [(member.name, iteration) for _, member, iteration in ranked] == [
         ("low", "2"), ("high", "2")]
     assert ranked[0][0] == pytest.approx(3.0)
+
+
+def test_climb_fits_the_goal_share_and_return_per_training_minute(tmp_path):
+    lines = ["iteration,seconds,mean_return,goal"]
+    lines += [f"{i},30,{1 + 0.05 * i},{0.40 + 0.005 * i}" for i in range(1, 9)]
+    (tmp_path / "progress.csv").write_text("\n".join(lines) + "\n")
+    c = climb.climb(climb.rows_of(str(tmp_path)))
+    assert c["iterations"] == 8 and c["minutes"] == pytest.approx(4.0)
+    assert c["goal_points_per_minute"] == pytest.approx((1.0, 0.0), abs=1e-9)
+    assert c["return_per_minute"] == pytest.approx((0.1, 0.0), abs=1e-9)
+    assert climb.climb(climb.rows_of(str(tmp_path), first=4))["iterations"] == 4
+    assert math.isnan(climb.slope(np.arange(2.0), np.arange(2.0))[0])
 
 
 def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
