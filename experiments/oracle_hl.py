@@ -60,7 +60,7 @@ def with_hl(evaluation: Evaluation, command_of, duration: float = -1.0,
         command = command_of(walker)
         if rate is not None:
             command = walker.command + jnp.clip(command - walker.command, -rate, rate)
-        return policy.HighOutput(command, jnp.float32(duration))
+        return policy.HighOutput(command, jnp.float32(duration), walker.memory)
 
     return with_think(evaluation, think)
 
@@ -133,8 +133,8 @@ def turn_first(out: policy.HighOutput, bearing, off: float, right, left) -> poli
 
 def overruled(out: policy.HighOutput, overrule, command) -> policy.HighOutput:
     """``out``, or where ``overrule``, ``command`` for the shortest duration."""
-    return policy.HighOutput(jnp.where(overrule, command, out.command),
-                             jnp.where(overrule, jnp.float32(-1.0), out.duration))
+    return out.replace(command=jnp.where(overrule, command, out.command),
+                       duration=jnp.where(overrule, jnp.float32(-1.0), out.duration))
 
 
 def with_flank_reflex(evaluation: Evaluation, reach: float) -> tuple[Evaluation, tuple, tuple]:

@@ -291,7 +291,7 @@ def test_a_rate_limited_oracle_moves_its_command_towards_the_target_a_step_at_a_
     trainer.hierarchy, hierarchy.run = hierarchy, None
     evaluation = types.SimpleNamespace(trainer=trainer)
     driven = oracle_hl.with_hl(evaluation, lambda walker: jnp.array([1.0, -1.0]), rate=0.25)
-    walker = types.SimpleNamespace(command=jnp.array([0.0, -0.9]))
+    walker = types.SimpleNamespace(command=jnp.array([0.0, -0.9]), memory=jnp.zeros(0))
     out = driven.trainer.hierarchy.think(None, None, walker)
     assert out.command.tolist() == pytest.approx([0.25, -1.0])
     free = oracle_hl.with_hl(evaluation, lambda walker: jnp.array([1.0, -1.0]))
@@ -521,6 +521,7 @@ def test_the_gaits_speed_turn_and_fall_are_its_walk_heading_and_first_low_trunk(
 
 
 def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer_alone():
+    import types
     import jax.numpy as jnp
 
     from pixels2legs.learn.evaluation import Evaluation
@@ -532,9 +533,10 @@ def test_each_hand_written_hl_gets_its_own_program_and_leaves_the_shared_trainer
     assert base.trainer.episodes is shared_episodes
     assert first.trainer.episodes is not second.trainer.episodes
     assert first.trainer.iteration is not base.trainer.iteration  # it trains under its HL
-    # these command_of ignore the walker, so think runs without one
-    assert second.trainer.hierarchy.think(None, None, None).command.tolist() == [1.0, 1.0]
-    assert float(first.trainer.hierarchy.think(None, None, None).duration) == -1.0
+    # these command_of ignore the walker, so think runs with one that holds only its memory
+    walker = types.SimpleNamespace(memory=jnp.zeros(0))
+    assert second.trainer.hierarchy.think(None, None, walker).command.tolist() == [1.0, 1.0]
+    assert float(first.trainer.hierarchy.think(None, None, walker).duration) == -1.0
 
 
 def test_a_wider_camera_is_shown_to_a_copy_of_the_policy_and_changes_what_it_sees():
@@ -647,7 +649,7 @@ def test_turning_first_overrules_the_hl_only_while_the_goal_is_further_off_than_
     import jax.numpy as jnp
 
     from pixels2legs.learn import policy
-    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5))
+    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5), jnp.zeros(0))
     right, left = (-0.6, -0.8), (1.0, -0.4)
     kept = oracle_hl.turn_first(out, 0.9, 1.0, right, left)
     assert np.allclose(kept.command, [0.3, 0.1]) and float(kept.duration) == 0.5
@@ -669,7 +671,7 @@ def test_the_flank_reflex_turns_away_from_the_nearest_pillar_beside_and_not_from
     assert float(side(jnp.array([[0.3, 0.9]]))) == 0.0  # out of reach
     north = oracle_hl.flank_side(east, math.pi / 2, jnp.array([[0.5, 0.3]]), half, 0.8)
     assert float(north) == -1.0  # the trunk faces north: east of it is its right
-    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5))
+    out = policy.HighOutput(jnp.array([0.3, 0.1]), jnp.float32(0.5), jnp.zeros(0))
     right, left = (-0.6, -0.8), (1.0, -0.4)
     assert np.allclose(oracle_hl.flank_reflex(out, 1.0, right, left).command, right)
     assert np.allclose(oracle_hl.flank_reflex(out, -1.0, right, left).command, left)

@@ -24,7 +24,7 @@ def test_hierarchical_policy_has_the_papers_sizes(task_obs_dim):
 def test_latent_dimension_sets_the_hl_outputs_and_ll_inputs(latent_dim):
     pol = policy.Policy(policy.PolicyConfig("hrl", latent_dim), 4)
     params = pol.init(jax.random.key(0))
-    out = pol.high(params, jnp.full((16, 16), 0.5), jnp.ones(4))
+    out = pol.high(params, jnp.full((16, 16), 0.5), jnp.ones(4), pol.initial_memory())
     assert out.command.shape == (latent_dim,) and out.duration.shape == ()
     assert params["low"]["kernel"].shape == (latent_dim + 18, policy.LL_OUTPUTS)
 
@@ -34,7 +34,8 @@ def test_big_variant_reads_32_pixels_and_has_more_than_1e5_parameters():
     assert config.resolution == 32
     assert policy.parameter_counts(config, 4)["total"] > 1e5
     pol = policy.Policy(config, 4)
-    out = pol.high(pol.init(jax.random.key(1)), jnp.full((32, 32), 0.3), jnp.zeros(4))
+    out = pol.high(pol.init(jax.random.key(1)), jnp.full((32, 32), 0.3), jnp.zeros(4),
+                   pol.initial_memory())
     assert out.command.shape == (2,)
 
 
@@ -42,7 +43,8 @@ def test_outputs_are_clipped_and_a_fresh_ll_is_zero():
     pol = policy.Policy(policy.PolicyConfig("hrl", 2), 0)
     params = pol.init(jax.random.key(2))
     params["high"] = jax.tree.map(lambda x: 100.0 * x, params["high"])
-    out = pol.high(params, jax.random.uniform(jax.random.key(3), (16, 16)), jnp.zeros(0))
+    out = pol.high(params, jax.random.uniform(jax.random.key(3), (16, 16)), jnp.zeros(0),
+                   pol.initial_memory())
     assert np.all(np.abs(np.asarray(out.command)) <= 1.0) and abs(float(out.duration)) <= 1.0
     assert np.all(np.asarray(pol.low(params, out.command, jnp.ones(18))) == 0.0)
 
@@ -50,7 +52,7 @@ def test_outputs_are_clipped_and_a_fresh_ll_is_zero():
 def test_flat_cnn_maps_image_and_all_observations_to_the_actions():
     pol = policy.Policy(policy.PolicyConfig("cnn"), 4)
     params = pol.init(jax.random.key(4))
-    out = pol.high(params, jnp.full((16, 16), 0.5), jnp.ones(4))
+    out = pol.high(params, jnp.full((16, 16), 0.5), jnp.ones(4), pol.initial_memory())
     assert out.command.shape == (14,)  # 10-D feature and the task input
     assert pol.low(params, out.command, jnp.ones(18)).shape == (policy.LL_OUTPUTS,)
     assert params["low"]["Dense_0"]["kernel"].shape == (14 + 18, 10)
@@ -111,7 +113,7 @@ def test_a_policy_of_fewer_active_latent_dims_holds_the_rest_and_its_ll_ignores_
     assert held_count == 3 * (head_inputs + 1) + 3 * policy.LL_OUTPUTS
     params = jax.tree.map(lambda x, h: jnp.where(h, 0.0, x), params, held)
     image = jnp.full((config.resolution,) * 2, 0.4)
-    out = pol.high(params, image, jnp.ones(4))
+    out = pol.high(params, image, jnp.ones(4), pol.initial_memory())
     assert out.command[0] != 0 and np.all(np.asarray(out.command[1:]) == 0)
     other = out.command.at[1:].set(jnp.array([0.5, -0.5, 0.9]))
     np.testing.assert_array_equal(pol.low(params, out.command, jnp.ones(18)),

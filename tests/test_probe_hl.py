@@ -72,7 +72,8 @@ def test_probe_runs_the_trained_hl_on_png_and_npy_images(runs, tmp_path, capsys)
     image = probe_hl.prepare_depth(probe_hl.read_depth(npy), CAMERA)
     norm = evaluation.normalizer
     task_obs = (jnp.array([0.0, 0.0, 1.0, 0.0]) - norm.mean[:4]) / norm.std[:4]
-    direct = evaluation.trainer.policy.high(evaluation.params, jnp.asarray(image), task_obs)
+    direct = evaluation.trainer.policy.high(evaluation.params, jnp.asarray(image), task_obs,
+                                            jnp.zeros(0))
     np.testing.assert_allclose(result["command"][1], np.asarray(direct.command), atol=1e-6)
 
 

@@ -16,7 +16,8 @@ How an image becomes the HL's input (``prepare_depth``):
 
 It prints each image's latent command and duration and draws a PNG with each image, the image
 as the HL saw it, and its command. Tasks with a task input (maze, goal) get the training
-average unless ``--task-input`` gives raw values.
+average unless ``--task-input`` gives raw values. An HL with a memory (``--hl-memory``) reads
+each image alone, from a zero memory, as at an episode's first decision.
 """
 
 from __future__ import annotations
@@ -116,14 +117,16 @@ def prepare_depth(depth: np.ndarray, config: camera.CameraConfig,
 
 
 def probe(evaluation: Evaluation, images: np.ndarray, task_input=None) -> dict:
-    """The HL's command and duration (LL steps) for each normalized image (n, res, res)."""
+    """The HL's command and duration (LL steps) for each normalized image (n, res, res), each
+    from a zero memory (an HL with ``hl_memory``; the others have none)."""
     trainer = evaluation.trainer
     norm = evaluation.normalizer
     dim = trainer.task.task_obs_dim
     raw = norm.mean[:dim] if task_input is None else jnp.asarray(task_input, jnp.float32)
     task_obs = (raw - norm.mean[:dim]) / norm.std[:dim]
+    memory = trainer.policy.initial_memory()
     high = jax.jit(precise(jax.vmap(
-        lambda image: trainer.policy.high(evaluation.params, image, task_obs))))
+        lambda image: trainer.policy.high(evaluation.params, image, task_obs, memory))))
     out = high(jnp.asarray(images))
     steps = np.asarray(trainer.hierarchy.duration(out))
     return {"command": np.asarray(out.command), "duration_steps": steps,

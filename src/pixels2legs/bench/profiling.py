@@ -32,13 +32,13 @@ class WithoutRays(rollout.Hierarchy):
         task_obs = norm(self.observe(walker))[:self.task.task_obs_dim]
         size = self.task.camera.resolution
         image = jnp.full((size, size), walker.env.data.qpos[2])
-        return self.policy.high(params, image, task_obs)
+        return self.policy.high(params, image, task_obs, walker.memory)
 
 
 class WithoutCNN(rollout.Hierarchy):
     def think(self, params, norm, walker):
         level = jnp.mean(self.task.depth(walker.env))
-        return policy.HighOutput(jnp.full(self.policy.command_dim, level), level)
+        return policy.HighOutput(jnp.full(self.policy.command_dim, level), level, walker.memory)
 
 
 class WithoutLL(rollout.Hierarchy):

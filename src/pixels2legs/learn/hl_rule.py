@@ -136,13 +136,13 @@ def targets(rule: Rule, views: Views) -> jax.Array:
 def clone(net, high0, images, task_obs, wanted, steps: int = FIT_STEPS, lr: float = 3e-3,
           batch: int = 256, seed: int = 0):
     """HL parameters, from ``high0``, fitted to ``wanted`` outputs by Adam on minibatches of
-    (image, normalized task input); returns them with the mean squared error over all views
-    before and after."""
+    (image, normalized task input), an HL with a memory (``hl_memory``) from a zero one;
+    returns them with the mean squared error over all views before and after."""
     opt = optax.adam(lr)
 
     def loss(high, rows):
-        out = jax.vmap(lambda i, t: net.apply({"params": high}, i, t))(images[rows],
-                                                                        task_obs[rows])
+        out, _ = jax.vmap(lambda i, t: net.apply({"params": high}, i, t))(images[rows],
+                                                                           task_obs[rows])
         return jnp.mean((out - wanted[rows]) ** 2)
 
     @jax.jit

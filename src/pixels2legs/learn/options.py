@@ -61,6 +61,11 @@ def flags() -> list[Flag]:
           dict(action="store_true", help="give the LL a 16th output: the TG's turning swing, "
                "a sideways step of the front and rear feet in opposite senses (not the paper's; "
                "--ll-from a 15-output LL starts it at zero)")),
+        F("--hl-memory", ("policy", "hl_memory"),
+          dict(action="store_true", help="give the HL a memory: its tanh feature, carried from "
+               "one HL decision to the next, feeds the next one's through a trained matrix "
+               "that starts at zero (not the paper's; hierarchical policies; --init-from a "
+               "checkpoint without it starts from that policy exactly)")),
         F("--seed", ("seed",), dict(type=int)),
         F("--iterations", ("iterations",),
           dict(type=int, help=f"ARS iterations (default {TrainConfig.iterations})"),

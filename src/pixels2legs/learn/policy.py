@@ -29,6 +29,13 @@ weights on the command at small random values instead.
 HL's outputs for the rest and the LL's weights on them start at zero and are held there
 (``held``), so the policy is an N-D one. Policies of every N then share one program's
 shapes, and ``sweep --latent-active 1 2 4 8`` trains them as members of one program.
+
+``hl_memory`` (an option, not the paper's; hierarchical kinds only) gives the HL a memory: an
+Elman recurrence on its tanh feature, h_t = tanh(W x_t + b + U h_{t-1}), where h is the 10-D
+feature (64-D for ``hrl-big``, before its dense layers of 32) and U a feature x feature matrix
+without bias (the layer ``memory``: 100 more weights for ``hrl``). U starts at zero, so a fresh
+or ``--init-from`` policy gives exactly the outputs it gives without the option. The rollout
+carries h from one HL decision to the next (``HighOutput.memory``), zero at an episode's start.
 """
 
 from __future__ import annotations
@@ -58,6 +65,7 @@ class PolicyConfig:
     ll_command_init: float = 0.0  # std of the LL's first weights on the command (0: all zero)
     tg_turn: bool = False  # an LL output for the TG's turning swing (not the paper's)
     latent_active: int | None = None  # command dimensions trained (None: all latent_dim)
+    hl_memory: bool = False  # the HL's feature fed back to its next decision (not the paper's)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -77,6 +85,9 @@ class PolicyConfig:
         if self.latent_active is not None and not self.hierarchical:
             raise ValueError("--latent-active sets a hierarchical policy's command; the cnn "
                              "policy has none")
+        if self.hl_memory and not self.hierarchical:
+            raise ValueError("--hl-memory gives a hierarchical HL a memory; the cnn policy has "
+                             "no HL (use --policy hrl or hrl-big, or leave --hl-memory out)")
 
     @property
     def ll_outputs(self) -> int:
@@ -91,39 +102,61 @@ class PolicyConfig:
     def hierarchical(self) -> bool:
         return self.kind != "cnn"
 
+    @property
+    def feature_dim(self) -> int:
+        """Width of the tanh feature after the convolutions."""
+        return 64 if self.kind == "hrl-big" else 10
+
+    @property
+    def memory_dim(self) -> int:
+        """Width of the memory the HL carries between decisions (0 without ``hl_memory``)."""
+        return self.feature_dim if self.hl_memory else 0
+
 
 class ConvFeatures(nn.Module):
-    """Convolutions and pool, flattened, then a dense tanh feature and optional dense layers."""
+    """Convolutions and pool, flattened, then a dense tanh feature (with ``memory``, fed the
+    previous feature too, through the layer "memory") and optional dense layers."""
 
     padding: str = "VALID"
     feature_dim: int = 10
     hidden: tuple[int, ...] = ()
+    memory: bool = False
 
     @nn.compact
-    def __call__(self, image):
+    def __call__(self, image, previous=None):
+        """(output, feature); ``previous`` is the last feature (None: zeros; unread without
+        ``memory``)."""
         x = image[..., None]
         for channels in CONV_CHANNELS:
             x = nn.relu(nn.Conv(channels, (3, 3), padding=self.padding)(x))
         x = nn.max_pool(x, (2, 2), strides=(2, 2))
-        x = nn.tanh(nn.Dense(self.feature_dim)(x.reshape(x.shape[:-3] + (-1,))))
+        x = nn.Dense(self.feature_dim)(x.reshape(x.shape[:-3] + (-1,)))
+        if self.memory:  # named, so that the other layers keep their automatic names
+            previous = jnp.zeros_like(x) if previous is None else previous
+            x = x + nn.Dense(self.feature_dim, use_bias=False, name="memory",
+                             kernel_init=nn.initializers.zeros)(previous)
+        feature = x = nn.tanh(x)
         for width in self.hidden:
             x = nn.tanh(nn.Dense(width)(x))
-        return x
+        return x, feature
 
 
 class HighLevel(nn.Module):
-    """Image and task input -> (duration, latent command) in [-1, 1]."""
+    """Image, task input (and the last feature, with ``memory``) -> ((duration, latent command)
+    in [-1, 1], the feature)."""
 
     outputs: int
     padding: str = "VALID"
     feature_dim: int = 10
     hidden: tuple[int, ...] = ()
+    memory: bool = False
 
     @nn.compact
-    def __call__(self, image, task_obs):
-        feature = ConvFeatures(self.padding, self.feature_dim, self.hidden)(image)
-        x = jnp.concatenate([feature, task_obs], axis=-1)
-        return jnp.clip(nn.Dense(self.outputs)(x), -1.0, 1.0)
+    def __call__(self, image, task_obs, previous=None):
+        x, feature = ConvFeatures(self.padding, self.feature_dim, self.hidden,
+                                  self.memory)(image, previous)
+        x = jnp.concatenate([x, task_obs], axis=-1)
+        return jnp.clip(nn.Dense(self.outputs)(x), -1.0, 1.0), feature
 
 
 class FlatHead(nn.Module):
@@ -142,6 +175,7 @@ class FlatHead(nn.Module):
 class HighOutput:
     command: jax.Array  # what the low level receives until the next HL decision
     duration: jax.Array  # in [-1, 1]; scaled to LL steps by the rollout (ignored for ``cnn``)
+    memory: jax.Array  # the feature carried to the next decision (hl_memory; else as passed in)
 
 
 class Policy:
@@ -157,8 +191,8 @@ class Policy:
         else:
             big = config.kind == "hrl-big"
             self.high_net = HighLevel(1 + config.latent_dim, padding="SAME" if big else "VALID",
-                                      feature_dim=64 if big else 10,
-                                      hidden=(32, 32) if big else ())
+                                      feature_dim=config.feature_dim,
+                                      hidden=(32, 32) if big else (), memory=config.hl_memory)
             self.command_dim = config.latent_dim
             self.low_net = nn.Dense(config.ll_outputs, use_bias=False,
                                     kernel_init=nn.initializers.zeros)
@@ -185,12 +219,18 @@ class Policy:
         return kernel.at[:self.command_dim].set(
             self.config.ll_command_init * jax.random.normal(rng, rows))
 
-    def high(self, params, image, task_obs) -> HighOutput:
+    def initial_memory(self) -> jax.Array:
+        """The HL's memory at an episode's start: zeros, of shape (0,) without ``hl_memory``."""
+        return jnp.zeros((self.config.memory_dim,))
+
+    def high(self, params, image, task_obs, memory) -> HighOutput:
+        """The HL's decision; ``memory`` is the last decision's ``HighOutput.memory`` (at an
+        episode's start ``initial_memory()``), passed through unread without ``hl_memory``."""
         if self.config.kind == "cnn":
-            feature = self.high_net.apply({"params": params["high"]}, image)
-            return HighOutput(jnp.concatenate([feature, task_obs]), jnp.float32(-1.0))
-        out = self.high_net.apply({"params": params["high"]}, image, task_obs)
-        return HighOutput(out[1:], out[0])
+            feature, _ = self.high_net.apply({"params": params["high"]}, image)
+            return HighOutput(jnp.concatenate([feature, task_obs]), jnp.float32(-1.0), memory)
+        out, feature = self.high_net.apply({"params": params["high"]}, image, task_obs, memory)
+        return HighOutput(out[1:], out[0], feature if self.config.hl_memory else memory)
 
     def low(self, params, command, ll_obs) -> jax.Array:
         """LL outputs in [-1, 1]: 12 residuals (x RESIDUAL_SCALE rad), then PMTG's 3 params
@@ -211,6 +251,14 @@ def held(params, config: PolicyConfig) -> dict:
                                "bias": head["bias"].at[1 + active:].set(True)}
     mask["low"]["kernel"] = mask["low"]["kernel"].at[active:config.latent_dim].set(True)
     return mask  # (the LL's inputs: the command first)
+
+
+def with_memory_of(params: dict, other: dict) -> dict:
+    """``params`` of a policy without ``hl_memory``, with the HL memory layer of ``other``'s."""
+    high = params["high"]
+    features = {**high.get("ConvFeatures_0", {}),
+                "memory": other["high"]["ConvFeatures_0"]["memory"]}
+    return {**params, "high": {**high, "ConvFeatures_0": features}}
 
 
 def count(tree) -> int:

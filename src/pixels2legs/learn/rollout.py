@@ -4,11 +4,12 @@ How the HL's timing maps onto the program. An episode is a ``lax.while_loop`` ov
 ``Schedule.block`` LL steps; each block starts with one HL pass (depth rays and CNN) for every
 env of the batch, then runs an inner ``lax.scan`` of the LL, PMTG and physics for ``block``
 steps. The HL therefore runs once per block, never per step: an env whose command is not yet
-due keeps it and the new HL output is dropped (a select, which is cheap: the cost is the HL
-pass itself). The loop stops as soon as every env of the batch has finished, but a block always
-runs whole: where the episode's length is no multiple of the block, envs that finish inside a
-block stay frozen to its end (1000 steps at period 300 cost 1200). No per-step history is kept:
-memory grows with the batch, not with the episode length.
+due keeps it (and the HL's memory, with ``hl_memory``) and the new HL output is dropped (a
+select, which is cheap: the cost is the HL pass itself). The loop stops as soon as every env of
+the batch has finished, but a block always runs whole: where the episode's length is no multiple
+of the block, envs that finish inside a block stay frozen to its end (1000 steps at period 300
+cost 1200). No per-step history is kept: memory grows with the batch, not with the episode
+length.
 
 - Fixed period P (1, 50, 150, 300): block = P, and every HL pass is used.
 - Variable: block = ``grid`` (50 by default). The HL's first output u in [-1, 1] gives a
@@ -93,6 +94,7 @@ class Walker:
     env: EnvState
     tg: pmtg.PMTGState
     command: jax.Array  # the HL's last command
+    memory: jax.Array  # the HL's memory from its last decision ((0,) without hl_memory)
     until_hl: jax.Array  # LL steps before the HL decides again
     episode_return: jax.Array
     decisions: jax.Array  # HL decisions taken
@@ -144,14 +146,15 @@ class Hierarchy:
     def start(self, key) -> Walker:
         dim = self.obs_dim
         return Walker(env=self.task.reset(key), tg=pmtg.init(),
-                      command=jnp.zeros(self.policy.command_dim), until_hl=jnp.int32(0),
+                      command=jnp.zeros(self.policy.command_dim),
+                      memory=self.policy.initial_memory(), until_hl=jnp.int32(0),
                       episode_return=jnp.float32(0), decisions=jnp.int32(0),
                       sums=ars.ObservationSums(jnp.float32(0), jnp.zeros(dim), jnp.zeros(dim)))
 
     def think(self, params, norm: ars.Normalizer, walker: Walker) -> policy.HighOutput:
         """One HL pass: the depth image and the HL network."""
         task_obs = norm(self.observe(walker))[:self.task.task_obs_dim]
-        return self.policy.high(params, self.task.depth(walker.env), task_obs)
+        return self.policy.high(params, self.task.depth(walker.env), task_obs, walker.memory)
 
     def act(self, params, norm: ars.Normalizer, walker: Walker):
         """One LL step without the physics: (motor targets, advanced TG, raw observation)."""
@@ -177,6 +180,7 @@ class Hierarchy:
         due = (walker.until_hl <= 0) & ~walker.env.done
         duration = self.duration(out)
         walker = walker.replace(command=jnp.where(due, out.command, walker.command),
+                                memory=jnp.where(due, out.memory, walker.memory),
                                 until_hl=jnp.where(due, duration, walker.until_hl),
                                 decisions=walker.decisions + due)
         return walker, due

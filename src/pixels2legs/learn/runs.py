@@ -198,10 +198,23 @@ def with_policy_of(init_from: str, state: ars.ARSState, trainer: Trainer) -> ars
     weights and input statistics of ``init_from``. Statistics fixed in the checkpoint stay fixed
     (a cloned HL's task inputs), as do those the config fixes; key, iteration and step state
     are the run's own fresh ones."""
-    _, params, stats, frozen = policy_source(init_from, "--init-from")
+    source, params, stats, frozen = policy_source(init_from, "--init-from")
+    params = with_memory_layer(params, source.policy, trainer, state, init_from)
     checkpoints.check_params(params, trainer.template, f"--init-from {init_from}")
     return state.replace(theta=trainer.ravel(params), obs=jax.tree.map(jnp.asarray, stats),
                          obs_frozen=state.obs_frozen | frozen)
+
+
+def with_memory_layer(params: dict, source: policy.PolicyConfig, trainer: Trainer,
+                      state: ars.ARSState, init_from: str) -> dict:
+    """The loaded parameters, with ``state``'s zero HL memory where this run has one
+    (``--hl-memory``) and the loaded HL has not: it starts as the saved policy."""
+    if source.hl_memory == trainer.policy.config.hl_memory:
+        return params
+    if source.hl_memory:
+        raise checkpoints.CheckpointError(f"--init-from {init_from}: its HL has a memory; add "
+                                          "--hl-memory to load it")
+    return policy.with_memory_of(params, trainer.unravel(state.theta))
 
 
 def ll_source(ll_from: str) -> tuple[TrainConfig, dict, ars.RunningStats]:
