@@ -90,6 +90,15 @@ def train_cli(run_dir, *extra):
     return run_dir
 
 
+def error_of(main, argv) -> str:
+    """The one-line message ``main(argv)`` exits with (failing if it is longer)."""
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    message = str(info.value.code)
+    assert "\n" not in message
+    return message
+
+
 @pytest.fixture(scope="session")
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")

@@ -8,7 +8,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from conftest import train_cli
+from conftest import error_of, train_cli
 
 from pixels2legs.apps import evaluate, train
 from pixels2legs.envs import tasks
@@ -104,14 +104,6 @@ def test_the_memory_is_refused_for_the_flat_cnn_in_one_line():
     assert "\n" not in str(info.value)
     assert "--hl-memory gives a hierarchical HL a memory" in error_of(
         train.main, ["--policy", "cnn", "--hl-memory"])
-
-
-def error_of(main, argv):
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    message = str(info.value.code)
-    assert "\n" not in message
-    return message
 
 
 # A tiny rollout: the cliff (no task input), the HL every 50 LL steps, two blocks.

@@ -19,7 +19,7 @@ from pathlib import Path
 import jax
 import numpy as np
 import pytest
-from conftest import TINY, VARIANTS, train_cli
+from conftest import TINY, VARIANTS, error_of, train_cli
 
 from pixels2legs.apps import evaluate, train
 from pixels2legs.bench import parts as bench, profiling
@@ -222,14 +222,6 @@ def test_tg_turn_widens_a_transferred_ll_by_a_zero_turn_column_and_trains_it(run
     assert np.any(params_of(turned)["low"]["kernel"][:, -1])  # ARS moves the new column
     assert "sets the TG's turning swing; add --tg-turn" in error_of(
         train.main, ["--run-dir", str(tmp_path / "back"), "--ll-from", str(turned)])
-
-
-def error_of(main, argv):
-    with pytest.raises(SystemExit) as info:
-        main(argv)
-    message = str(info.value.code)
-    assert "\n" not in message
-    return message
 
 
 def test_bad_input_gives_one_line_errors_before_compiling(runs, tmp_path):
