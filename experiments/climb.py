@@ -1,27 +1,22 @@
 """How fast a run climbs per training minute: least-squares slopes of its ``progress.csv``.
 
-    python experiments/climb.py RUN_DIR [RUN_DIR ...] [--first N]
+    python experiments/climb.py RUN_DIR [RUN_DIR ...] [--skip N] [--first N]
 
-For each run, the slope of the training episodes' goal share (points, that is percent) and of
-the mean training return against cumulative training minutes (the ``seconds`` column), each
-with one standard error. Branches trained on different cards or populations compare by these
-per-minute slopes; the iterations of one run compare by its own curve. ``--first N`` keeps the
-first N iterations only (to compare equal stretches).
+For each run, the slope of the training episodes' goal share (points, that is percent; also
+per iteration) and of the mean training return against cumulative training minutes (the
+``seconds`` column), each with one standard error. Branches trained on different cards or
+populations compare by these per-minute slopes; the iterations of one run compare by its own
+curve. ``--first N`` keeps the first N iterations only and ``--skip N`` leaves out the first N
+(to compare equal stretches).
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-from pathlib import Path
 
 import numpy as np
 
-
-def rows_of(run_dir: str, first: int | None = None) -> list[dict]:
-    with open(Path(run_dir) / "progress.csv") as f:
-        rows = list(csv.DictReader(f))
-    return rows[:first] if first else rows
+from pixels2legs.learn import figures
 
 
 def slope(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
@@ -35,31 +30,38 @@ def slope(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     return float(coef[1]), float(np.sqrt(variance / spread))
 
 
-def climb(rows: list[dict]) -> dict:
-    """Per-minute slopes of the goal share (points) and the mean return of ``rows``."""
-    minutes = np.cumsum([float(r["seconds"]) for r in rows]) / 60.0
-    goal = 100.0 * np.array([float(r.get("goal") or 0.0) for r in rows])
-    returns = np.array([float(r["mean_return"]) for r in rows])
-    return {"iterations": len(rows), "minutes": float(minutes[-1]),
-            "seconds_per_iteration": float(minutes[-1] * 60 / len(rows)),
+def climb(run_dir: str, first: int | None = None, skip: int = 0) -> dict:
+    """Per-minute slopes of the goal share (points) and the mean return of ``run_dir``'s
+    iterations after the first ``skip``, up to ``first`` (all by default)."""
+    seconds, goal = figures.curve(run_dir, "seconds", "goal")
+    _, returns = figures.curve(run_dir, "seconds", "mean_return")
+    began = seconds[skip - 1] if skip else 0.0
+    kept = slice(skip, first)
+    minutes, goal, returns = seconds[kept] / 60.0, 100.0 * goal[kept], returns[kept]
+    span = minutes[-1] - began / 60.0
+    return {"iterations": len(minutes), "minutes": float(span),
+            "seconds_per_iteration": float(span * 60 / len(minutes)),
             "goal_points_per_minute": slope(minutes, goal),
+            "goal_points_per_iteration": slope(np.arange(len(goal), dtype=float), goal),
             "return_per_minute": slope(minutes, returns)}
 
 
 def line(name: str, c: dict) -> str:
-    g, r = c["goal_points_per_minute"], c["return_per_minute"]
+    g, r, i = c["goal_points_per_minute"], c["return_per_minute"], c["goal_points_per_iteration"]
     return (f"{name}: {c['iterations']} iterations in {c['minutes']:.1f} min "
             f"({c['seconds_per_iteration']:.1f} s each); goal share {g[0]:+.2f} ± {g[1]:.2f} "
-            f"points/min; return {r[0]:+.3f} ± {r[1]:.3f} /min")
+            f"points/min ({i[0]:+.3f} ± {i[1]:.3f} an iteration); "
+            f"return {r[0]:+.3f} ± {r[1]:.3f} /min")
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+")
     parser.add_argument("--first", type=int, default=None, help="only the first N iterations")
+    parser.add_argument("--skip", type=int, default=0, help="leave out the first N iterations")
     args = parser.parse_args(argv)
     for run in args.runs:
-        print(line(run, climb(rows_of(run, args.first))))
+        print(line(run, climb(run, args.first, args.skip)))
 
 
 if __name__ == "__main__":

@@ -211,11 +211,15 @@ def test_climb_fits_the_goal_share_and_return_per_training_minute(tmp_path):
     lines = ["iteration,seconds,mean_return,goal"]
     lines += [f"{i},30,{1 + 0.05 * i},{0.40 + 0.005 * i}" for i in range(1, 9)]
     (tmp_path / "progress.csv").write_text("\n".join(lines) + "\n")
-    c = climb.climb(climb.rows_of(str(tmp_path)))
+    c = climb.climb(str(tmp_path))
     assert c["iterations"] == 8 and c["minutes"] == pytest.approx(4.0)
     assert c["goal_points_per_minute"] == pytest.approx((1.0, 0.0), abs=1e-9)
     assert c["return_per_minute"] == pytest.approx((0.1, 0.0), abs=1e-9)
-    assert climb.climb(climb.rows_of(str(tmp_path), first=4))["iterations"] == 4
+    assert c["goal_points_per_iteration"] == pytest.approx((0.5, 0.0), abs=1e-9)
+    assert climb.climb(str(tmp_path), first=4)["iterations"] == 4
+    later = climb.climb(str(tmp_path), skip=2)
+    assert later["iterations"] == 6 and later["minutes"] == pytest.approx(3.0)
+    assert later["goal_points_per_minute"] == pytest.approx((1.0, 0.0), abs=1e-9)
     assert math.isnan(climb.slope(np.arange(2.0), np.arange(2.0))[0])
 
 
