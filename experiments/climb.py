@@ -6,8 +6,8 @@ For each run, the slope of the training episodes' goal share (points, that is pe
 per iteration) and of the mean training return against cumulative training minutes (the
 ``seconds`` column), each with one standard error. Branches trained on different cards or
 populations compare by these per-minute slopes; the iterations of one run compare by its own
-curve. ``--first N`` keeps the first N iterations only and ``--skip N`` leaves out the first N
-(to compare equal stretches).
+curve. ``--skip N`` leaves out the first N iterations and ``--first N`` keeps the N after them
+(to compare equal stretches: ``--skip 38 --first 38`` is iterations 39 to 76).
 """
 
 from __future__ import annotations
@@ -32,11 +32,14 @@ def slope(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
 
 def climb(run_dir: str, first: int | None = None, skip: int = 0) -> dict:
     """Per-minute slopes of the goal share (points) and the mean return of ``run_dir``'s
-    iterations after the first ``skip``, up to ``first`` (all by default)."""
+    ``first`` iterations (all by default) after its first ``skip``."""
     seconds, goal = figures.curve(run_dir, "seconds", "goal")
     _, returns = figures.curve(run_dir, "seconds", "mean_return")
+    if not 0 <= skip < len(seconds):
+        raise ValueError(f"{run_dir} has {len(seconds)} iterations: --skip {skip} leaves none; "
+                         f"skip fewer")
     began = seconds[skip - 1] if skip else 0.0
-    kept = slice(skip, first)
+    kept = slice(skip, None if first is None else skip + first)
     minutes, goal, returns = seconds[kept] / 60.0, 100.0 * goal[kept], returns[kept]
     span = minutes[-1] - began / 60.0
     return {"iterations": len(minutes), "minutes": float(span),
@@ -57,11 +60,15 @@ def line(name: str, c: dict) -> str:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+")
-    parser.add_argument("--first", type=int, default=None, help="only the first N iterations")
+    parser.add_argument("--first", type=int, default=None,
+                        help="only the N iterations after the skipped ones")
     parser.add_argument("--skip", type=int, default=0, help="leave out the first N iterations")
     args = parser.parse_args(argv)
     for run in args.runs:
-        print(line(run, climb(run, args.first, args.skip)))
+        try:
+            print(line(run, climb(run, args.first, args.skip)))
+        except ValueError as error:
+            parser.exit(2, f"climb.py: error: {error}\n")
 
 
 if __name__ == "__main__":

@@ -220,6 +220,10 @@ def test_climb_fits_the_goal_share_and_return_per_training_minute(tmp_path):
     later = climb.climb(str(tmp_path), skip=2)
     assert later["iterations"] == 6 and later["minutes"] == pytest.approx(3.0)
     assert later["goal_points_per_minute"] == pytest.approx((1.0, 0.0), abs=1e-9)
+    middle = climb.climb(str(tmp_path), first=3, skip=2)  # iterations 3 to 5
+    assert middle["iterations"] == 3 and middle["minutes"] == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="--skip 8 leaves none"):
+        climb.climb(str(tmp_path), skip=8)
     assert math.isnan(climb.slope(np.arange(2.0), np.arange(2.0))[0])
 
 

@@ -76,12 +76,15 @@ def test_evaluate_loads_each_run(runs, task, tmp_path, capsys):
     assert "success_rate" in capsys.readouterr().out
 
 
-def test_an_evaluation_among_other_pillars_is_written_beside_the_runs_own(runs, capsys):
+def test_an_evaluation_among_other_pillars_or_worlds_is_written_beside_the_runs_own(runs, capsys):
     evaluate.main([str(runs["maze"]), "--episodes", "2"])
     evaluate.main([str(runs["maze"]), "--episodes", "2", "--pillars", "0"])
+    evaluate.main([str(runs["maze"]), "--episodes", "2", "--seed", "1"])
     own = json.loads((runs["maze"] / "evaluation-2.json").read_text())
     open_arena = json.loads((runs["maze"] / "evaluation-2-pillars0.json").read_text())
+    other_worlds = json.loads((runs["maze"] / "evaluation-2-seed1.json").read_text())
     assert "pillars" not in own and open_arena["pillars"] == 0
+    assert own["world_seed"] == evaluate.EVALUATION_SEED and other_worlds["world_seed"] == 1
     assert "evaluation-2-pillars0.png" in capsys.readouterr().out
 
 

@@ -28,20 +28,28 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument("checkpoint", help="run directory, RUN_DIR/checkpoints/<iteration>, or "
                                            "a shipped policy's name")
     parser.add_argument("--episodes", type=int, default=256)
-    parser.add_argument("--seed", type=int, default=EVALUATION_SEED)
+    parser.add_argument("--seed", type=int, default=EVALUATION_SEED,
+                        help=f"the worlds' seed (default {EVALUATION_SEED}, far from training's)")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="LL steps per episode (default: the run's own)")
     parser.add_argument("--pillars", type=int, default=None, metavar="N",
                         help="maze tasks: among N pillars (default: the run's own)")
     parser.add_argument("--out", type=Path, default=None,
                         help="PNG path (default: <run>/evaluation-<iteration>.png; with "
-                             "--pillars N, evaluation-<iteration>-pillarsN.png)")
+                             "--pillars N or --seed S, evaluation-<iteration>-pillarsN-seedS.png)")
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error("--episodes must be at least 1")
     if args.max_steps is not None and args.max_steps < 1:
         parser.error("--max-steps must be at least 1")
     return args
+
+
+def suffix(args: argparse.Namespace) -> str:
+    """What sets an evaluation's default file name apart from the run's own, which it sits beside:
+    other pillars or other worlds."""
+    among = "" if args.pillars is None else f"-pillars{args.pillars}"
+    return among + ("" if args.seed == EVALUATION_SEED else f"-seed{args.seed}")
 
 
 def main(argv=None) -> None:
@@ -54,11 +62,10 @@ def main(argv=None) -> None:
         sys.exit(f"pixels2legs.evaluate: error: {error}")
     episodes = evaluation.run(args.episodes, args.seed)
     result = {"checkpoint": str(args.checkpoint), "iteration": evaluation.iteration,
-              **summarize(evaluation.config.task, episodes)}
+              "world_seed": args.seed, **summarize(evaluation.config.task, episodes)}
     if evaluation.config.pillars is not None:
         result["pillars"] = evaluation.config.pillars
-    among = "" if args.pillars is None else f"-pillars{args.pillars}"  # beside the run's own
-    out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}{among}.png"
+    out = args.out or evaluation.run_dir / f"evaluation-{evaluation.iteration}{suffix(args)}.png"
     worlds.draw_paths(evaluation, episodes, out)
     out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")
     width = max(map(len, result))
