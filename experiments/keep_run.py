@@ -5,8 +5,9 @@
 ``experiments/work/`` is not committed, and a new checkout starts without it. This copies a run
 or a sweep (every member) into DEST, which is committed: each run's files and its latest
 checkpoint only (about 90 kB for a goal policy), without TensorBoard logs. DEST's older
-checkpoints go. ``experiments/gpu/resume.sh`` takes DEST as ``FROM`` and copies it back into
-``experiments/work/`` where the run is missing there.
+checkpoints go; its scorings (``evaluation-*.json``, written there on the CPU) stay where the
+run has none of that name. ``experiments/gpu/resume.sh`` takes DEST as ``FROM`` and copies it
+back into ``experiments/work/`` where the run is missing there.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 from pixels2legs.learn import checkpoints
 
 LEFT_OUT = ("tb", "*.png")  # TensorBoard logs and the pictures train redraws
+SCORINGS = "evaluation-*.json"  # what evaluate wrote into the kept copy
 
 
 def older_checkpoints(folder: str, names: list[str]) -> set[str]:
@@ -37,6 +39,10 @@ def keep(run_dir: Path, dest: Path) -> list[Path]:
     staging = dest.with_name(dest.name + ".tmp")
     shutil.rmtree(staging, ignore_errors=True)
     shutil.copytree(run_dir, staging, ignore=ignore)
+    for scoring in dest.rglob(SCORINGS):
+        if not (staging / scoring.relative_to(dest)).exists():
+            (staging / scoring.relative_to(dest)).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(scoring, staging / scoring.relative_to(dest))
     shutil.rmtree(dest, ignore_errors=True)
     staging.rename(dest)
     return sorted(dest.rglob(f"{checkpoints.CHECKPOINT_DIR}/*[0-9]"))

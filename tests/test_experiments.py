@@ -597,8 +597,13 @@ def test_a_kept_run_restores_its_latest_checkpoint_and_leaves_the_older_ones_and
     (source / "tb").mkdir(exist_ok=True)
     dest = tmp_path / "kept"
     (dest / "checkpoints" / "0").mkdir(parents=True)  # an older copy's checkpoint goes
+    (dest / "evaluation-0-seed1.json").write_text("{}")  # a scoring of the copy stays
+    (dest / "evaluation-2.json").write_text("{}")  # unless the run has its own of that name
+    (source / "evaluation-2.json").write_text('{"iteration": 2}')
     kept = keep_run.keep(source, dest)
     assert kept == [dest / "checkpoints" / "2"]
+    assert (dest / "evaluation-0-seed1.json").read_text() == "{}"
+    assert json.loads((dest / "evaluation-2.json").read_text()) == {"iteration": 2}
     assert not (dest / "tb").exists() and not list(dest.glob("*.png"))
     assert (dest / checkpoints.CONFIG_FILE).is_file() and (dest / "progress.csv").is_file()
     saved, original = checkpoints.restore(dest), checkpoints.restore(runs["maze"])
