@@ -29,6 +29,7 @@ import goal_paths  # noqa: E402
 import hl_period  # noqa: E402
 import keep_run  # noqa: E402
 import latent_space  # noqa: E402
+import ll_turns  # noqa: E402
 import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
 import normalizer_drift  # noqa: E402
@@ -610,6 +611,20 @@ def test_a_kept_run_restores_its_latest_checkpoint_and_leaves_the_older_ones_and
     assert int(saved["iteration"]) == 2
     for kept_leaf, leaf in zip(jax.tree.leaves(saved), jax.tree.leaves(original)):
         np.testing.assert_array_equal(np.asarray(kept_leaf), np.asarray(leaf))
+
+
+def test_ll_turns_counts_each_way_over_the_window_from_each_start_phase(runs, capsys):
+    turned = np.array([0.5, -0.4, 0.1, -2.0])
+    assert ll_turns.summary(turned, 0.0) == {
+        "phase": 0.0, "commands": 4, "left": 1, "right": 2, "most_left_rad": 0.5,
+        "most_right_rad": 2.0, "mean_rad": pytest.approx(-0.45)}
+    ll_turns.main([str(runs["maze"]), "--seconds", "0.1", "--after", "0.05", "--grid", "2",
+                   "--phases", "0", "3.14"])
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
+    assert [x["phase"] for x in lines] == [0.0, 3.14] and lines[0]["commands"] == 4
+    assert lines[0]["window_s"] == [0.05, 0.1] and np.isfinite(lines[1]["mean_rad"])
+    with pytest.raises(SystemExit):
+        ll_turns.main([str(runs["maze"]), "--seconds", "1", "--after", "1"])
 
 
 def test_the_signal_share_is_the_directions_own_variance_against_the_worlds():

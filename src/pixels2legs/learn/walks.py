@@ -40,21 +40,24 @@ def command_grid(size: int, latent_dim: int) -> np.ndarray:
 
 
 def hold_commands(hierarchy, params, normalizer, commands: np.ndarray,
-                  seconds: float) -> LatentWalks:
-    """Every command held for ``seconds`` by ``params``' LL, from standing, on flat ground."""
+                  seconds: float, phase: float = 0.0) -> LatentWalks:
+    """Every command held for ``seconds`` by ``params``' LL, from standing, on flat ground, the
+    TG starting at ``phase`` (rad; an episode's start is 0)."""
     steps = max(1, round(seconds / hierarchy.dt))
     schedules = np.repeat(np.asarray(commands, np.float32)[:, None], steps, axis=1)
-    walked = follow_schedules(hierarchy, params, normalizer, schedules)
+    walked = follow_schedules(hierarchy, params, normalizer, schedules, phase)
     return walked.replace(commands=np.asarray(commands))
 
 
-def follow_schedules(hierarchy, params, normalizer, schedules: np.ndarray) -> LatentWalks:
+def follow_schedules(hierarchy, params, normalizer, schedules: np.ndarray,
+                     phase: float = 0.0) -> LatentWalks:
     """``params``' LL following each schedule of ``schedules`` (K, T, latent_dim), one command
-    per LL step, from standing, on flat ground; ``commands`` holds each schedule's first."""
+    per LL step, from standing, on flat ground, the TG from ``phase``; ``commands`` holds each
+    schedule's first."""
     model = robot.load()
     mx = mjx.put_model(model)
     position, yaw = _walks(hierarchy, jnp.asarray(schedules), params, normalizer, mx,
-                           sim.standing_data(model, mx))
+                           sim.standing_data(model, mx), pmtg.init(phase))
     position, yaw = np.asarray(position), np.asarray(yaw)
     return LatentWalks(commands=np.asarray(schedules[:, 0]),
                        xy=in_start_frame(position[..., :2] - position[:, :1, :2], yaw[:, 0]),
@@ -63,7 +66,7 @@ def follow_schedules(hierarchy, params, normalizer, schedules: np.ndarray) -> La
 
 @functools.partial(jax.jit, static_argnums=(0,))
 @precise
-def _walks(hierarchy, schedules, params, normalizer, mx, start):
+def _walks(hierarchy, schedules, params, normalizer, mx, start, tg):
     """(trunk positions (K, T + 1, 3), headings (K, T + 1)) of every schedule."""
     def one(schedule):
         def step(carry, command):
@@ -72,7 +75,7 @@ def _walks(hierarchy, schedules, params, normalizer, mx, start):
             data = sim.physics_step(mx, data.replace(ctrl=ctrl))
             return (data, tg), (robot.trunk_position(data), robot.trunk_yaw(data))
 
-        _, (position, yaw) = jax.lax.scan(step, (start, pmtg.init()), schedule)
+        _, (position, yaw) = jax.lax.scan(step, (start, tg), schedule)
         return (jnp.concatenate([robot.trunk_position(start)[None], position]),
                 jnp.concatenate([robot.trunk_yaw(start)[None], yaw]))
 
