@@ -35,6 +35,7 @@ def turns(evaluation: Evaluation, seconds: float, after: float, phase: float,
 
 
 def summary(turned: np.ndarray, phase: float) -> dict:
+    """How many commands turn over ``TURN`` each way, the most each way, and the mean."""
     return {"phase": phase, "commands": len(turned),
             "left": int(np.sum(turned > TURN)), "right": int(np.sum(turned < -TURN)),
             "most_left_rad": float(turned.max()), "most_right_rad": float(-turned.min()),

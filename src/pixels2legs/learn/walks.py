@@ -66,7 +66,7 @@ def follow_schedules(hierarchy, params, normalizer, schedules: np.ndarray,
 
 @functools.partial(jax.jit, static_argnums=(0,))
 @precise
-def _walks(hierarchy, schedules, params, normalizer, mx, start, tg):
+def _walks(hierarchy, schedules, params, normalizer, mx, start, tg_start):
     """(trunk positions (K, T + 1, 3), headings (K, T + 1)) of every schedule."""
     def one(schedule):
         def step(carry, command):
@@ -75,7 +75,7 @@ def _walks(hierarchy, schedules, params, normalizer, mx, start, tg):
             data = sim.physics_step(mx, data.replace(ctrl=ctrl))
             return (data, tg), (robot.trunk_position(data), robot.trunk_yaw(data))
 
-        _, (position, yaw) = jax.lax.scan(step, (start, tg), schedule)
+        _, (position, yaw) = jax.lax.scan(step, (start, tg_start), schedule)
         return (jnp.concatenate([robot.trunk_position(start)[None], position]),
                 jnp.concatenate([robot.trunk_yaw(start)[None], yaw]))
 
