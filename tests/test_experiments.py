@@ -32,6 +32,7 @@ import latent_space  # noqa: E402
 import ll_turns  # noqa: E402
 import ll_under_rule  # noqa: E402
 import map_oracle  # noqa: E402
+import memory_ablation  # noqa: E402
 import normalizer_drift  # noqa: E402
 import oracle_hl  # noqa: E402
 import solve_curve  # noqa: E402
@@ -625,6 +626,23 @@ def test_ll_turns_counts_each_way_over_the_window_from_each_start_phase(runs, ca
     assert lines[0]["window_s"] == [0.05, 0.1] and np.isfinite(lines[1]["mean_rad"])
     with pytest.raises(SystemExit):
         ll_turns.main([str(runs["maze"]), "--seconds", "1", "--after", "1"])
+
+
+def test_the_memory_ablation_scores_a_memory_run_with_its_matrix_at_zero(runs, tmp_path):
+    from conftest import error_of, train_cli
+    from pixels2legs.learn import checkpoints
+    run_dir = train_cli(tmp_path / "memory", "--task", "cliff", "--hl-memory", "--iterations",
+                        "1", "--init-from", str(runs["cliff"] / "checkpoints" / "1"))
+    params = checkpoints.restore(run_dir)["params"]
+    assert np.any(params["high"]["ConvFeatures_0"]["memory"]["kernel"])  # it trained
+    ablated = memory_ablation.without_memory(params)
+    assert not np.any(ablated["high"]["ConvFeatures_0"]["memory"]["kernel"])
+    np.testing.assert_array_equal(ablated["low"]["kernel"], params["low"]["kernel"])
+    trained, zero = memory_ablation.ablate(str(run_dir), 2, 5)
+    assert (trained["memory"], zero["memory"]) == ("trained", "U = 0")
+    assert trained["episodes"] == zero["episodes"] == 2 and zero["world_seed"] == 5
+    assert "has no HL memory to take away" in error_of(memory_ablation.main,
+                                                        [str(runs["cliff"]), "--episodes", "2"])
 
 
 def test_the_signal_share_is_the_directions_own_variance_against_the_worlds():
