@@ -40,9 +40,10 @@ def keep(run_dir: Path, dest: Path) -> list[Path]:
     shutil.rmtree(staging, ignore_errors=True)
     shutil.copytree(run_dir, staging, ignore=ignore)
     for scoring in dest.rglob(SCORINGS):
-        if not (staging / scoring.relative_to(dest)).exists():
-            (staging / scoring.relative_to(dest)).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(scoring, staging / scoring.relative_to(dest))
+        kept = staging / scoring.relative_to(dest)
+        if not kept.exists():
+            kept.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(scoring, kept)
     shutil.rmtree(dest, ignore_errors=True)
     staging.rename(dest)
     return sorted(dest.rglob(f"{checkpoints.CHECKPOINT_DIR}/*[0-9]"))
