@@ -67,6 +67,12 @@ def began_from(run_dir: Path, source: str, record: dict) -> dict:
                 "total_training_minutes", before["training_minutes"]), 2)}
 
 
+def scored(checkpoint: str) -> Evaluation:
+    """The policy as ``evaluate`` scores it: on its task's scoring config (goal finding on the
+    paper's reward, whatever reward it trained on)."""
+    return Evaluation(checkpoint).on()
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("checkpoint", help="run directory or RUN_DIR/checkpoints/<iteration>")
@@ -77,7 +83,7 @@ def main(argv=None) -> None:
     args = p.parse_args(argv)
     compile_cache.enable()
     try:
-        evaluation = Evaluation(args.checkpoint)
+        evaluation = scored(args.checkpoint)
         trained = training_record(evaluation.run_dir, evaluation.iteration, args.command)
     except ValueError as error:
         sys.exit(f"ship: error: {error}")

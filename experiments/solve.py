@@ -43,7 +43,7 @@ def solve(exp: Experiment, task: str, chunk: int, minutes: float) -> dict:
         run.state = runs.train(run, quiet=True)
         trained_s += time.perf_counter() - tick
         tock = time.perf_counter()
-        evaluation = Evaluation(run.run_dir)
+        evaluation = Evaluation(run.run_dir).on()
         result = summarize(task, evaluation.run(episodes, EVALUATION_SEED))
         rows.append({"iteration": int(run.state.iteration), "train_s": round(trained_s, 1),
                      "wall_s": round(time.perf_counter() - began, 1), **result})
