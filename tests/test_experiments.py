@@ -248,6 +248,49 @@ def test_solve_curve_places_each_evaluation_at_its_training_minutes(tmp_path):
     assert (tmp_path / "curve.png").stat().st_size > 0
 
 
+def test_solve_curve_pools_one_checkpoints_evaluations_on_several_sets_of_worlds(tmp_path):
+    def evaluation(name, iteration, success, episodes=256, **more):
+        data = {"iteration": iteration, "success_rate": success, "episodes": episodes, **more}
+        (tmp_path / name).write_text(json.dumps(data))
+        return tmp_path / name
+    paths = [evaluation("a.json", 9, 0.6), evaluation("b.json", 9, 0.5, 128, world_seed=1),
+             evaluation("c.json", 4, 0.4), evaluation("m.json", 9, 0.1, seed=2.0)]
+    points = {(p["prefix"], p["iteration"]): p
+              for p in solve_curve.pooled_points(paths, "success_rate")}
+    assert set(points) == {("", 9), ("", 4), ("seed 2: ", 9)}  # a sweep member stays apart
+    nine = points[("", 9)]
+    assert nine["value"] == pytest.approx((0.6 * 256 + 0.5 * 128) / 384)  # over all episodes
+    assert (nine["low"], nine["high"], nine["episodes"]) == (0.5, 0.6, 384)
+    assert solve_curve.point_label(nine) == "0.57 of 384 (0.50 to 0.60) (iteration 9)"
+    assert solve_curve.point_label(points[("", 4)]) == "0.40 (iteration 4)"
+
+
+def test_solve_curve_chain_puts_each_stage_after_the_one_it_began_from(tmp_path, monkeypatch):
+    def stage(name, iterations, init_from=None, scored=()):
+        rows = [{"iteration": i, "seconds": 60.0, "mean_return": 3.0, "goal": 0.01 * i}
+                for i in range(1, iterations + 1)]
+        (tmp_path / name).mkdir()
+        progress.write_rows(tmp_path / name / progress.CSV_FILE, rows, list(rows[0]))
+        (tmp_path / name / "config.json").write_text(
+            json.dumps({"task": "goal", "init_from": init_from}))
+        for i in scored:
+            (tmp_path / name / f"evaluation-{i}.json").write_text(
+                json.dumps({"iteration": i, "success_rate": 0.5, "episodes": 256}))
+        return tmp_path / name
+    first = stage("first", 6, scored=(3, 6))  # the second begins at its iteration 4: 6 unused
+    second = stage("second", 2, init_from=str(first / "checkpoints" / "4"), scored=(2,))
+    assert solve_curve.chain_stages(second) == [(first, 4), (second, 2)]
+    stars = []
+    monkeypatch.setattr(solve_curve.plt.Axes, "errorbar",
+                        lambda axis, x, y, *a, **k: stars.append((x, y)))
+    solve_curve.main([str(second), "--chain", "--out", str(tmp_path / "chain.png")])
+    assert stars == [(3.0, 0.5), (6.0, 0.5)]  # minutes: 3 in the first, 4 + 2 in the second
+    assert (tmp_path / "chain.png").stat().st_size > 0
+    stage("lost", 1, init_from=str(first))
+    with pytest.raises(SystemExit, match="without an iteration"):
+        solve_curve.chain_stages(tmp_path / "lost")
+
+
 def test_solve_curve_draws_goal_finding_as_the_share_of_episodes_at_the_goal(tmp_path,
                                                                              monkeypatch):
     rows = [{"iteration": i, "seconds": 60.0, "mean_return": 3.0, "goal": 0.1 * i}
