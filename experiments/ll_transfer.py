@@ -3,8 +3,8 @@ the cliff, against learning both levels from scratch; and the negative case, a c
 the maze. Beyond the paper (its stated future work): the transferred LL fine-tuned with the new
 HL (``--finetune-ll``) against keeping it frozen. Three seeds of the new HL each.
 
-The source LLs are the package's shipped policies where there are (the cliff's), else the runs
-of ``experiments/solve.py`` (goal finding's); run it first. With
+The source LLs are the package's shipped goal and cliff policies (with ``--small``, the runs of
+``experiments/solve.py --small``; run it first). With
 ``--cpu`` the sources are the goal and cliff LLs of the CPU study (``experiments/hrl_vs_flat.py
 --cpu``), each frozen and fine-tuned: the goal LL on the maze and the cliff, the cliff LL on the
 maze.

@@ -18,8 +18,8 @@ it than the open floor does.
 
 Writes ``DIR/<distance>/<scene>.png``, ``DIR/probe-<distance>.png`` (``probe_hl``'s figure)
 and ``DIR/probe.json``.
-The default is a goal policy at 44% (not solved): the 3-world progress branch's kept run, at its
-latest checkpoint; ``probe.json`` names the iteration.
+The default is the shipped goal policy (``pixels2legs.learn.pretrained``, 62% of 768 fresh
+goals); ``probe.json`` names its iteration.
 """
 
 from __future__ import annotations
@@ -39,8 +39,7 @@ from pixels2legs.apps import latent, probe_hl
 from pixels2legs.envs import camera, maze
 from pixels2legs.learn.evaluation import Evaluation
 
-# the best goal policy's kept run, from REPO: its latest checkpoint (keep_run.py keeps only that)
-DEFAULT = "experiments/results/solve/gpu-goal-progress-132/run"
+DEFAULT = "goal"  # the shipped goal policy's name
 WIDE = camera.CameraConfig(resolution=128, fov_deg=87.0, max_range=10.0)  # a D435's width
 ROWS = 96  # of WIDE's 128: the 4:3 image's height at square pixels
 SIDE = 0.35  # m, a side obstacle's centre off the line ahead
@@ -128,7 +127,7 @@ def main(argv=None) -> dict:
     p.add_argument("--out", type=Path, default=REPO / "experiments/results/probe_scenes")
     args = p.parse_args(argv)
     checkpoint = args.checkpoint or DEFAULT
-    evaluation = Evaluation(checkpoint if args.checkpoint else REPO / checkpoint)
+    evaluation = Evaluation(checkpoint)
     if evaluation.config.task != "goal" or evaluation.config.task_frame != "robot":
         p.error(f"{checkpoint} is not a goal-finding policy with --task-frame robot")
     evaluation = evaluation.on(pillars=maze.MazeConfig.num_pillars)  # pillars to place

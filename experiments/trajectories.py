@@ -2,8 +2,8 @@
 test of the paper's observation that the HL decides more often in sharp turns: the correlation
 between the path's curvature over each decision's span and the duration the HL chose for it.
 
-The policies are the package's shipped ones where there are (cliff, maze), else the runs of
-``experiments/solve.py``. With ``--cpu`` they are the best hierarchical seeds of
+The policies are the package's shipped ones where there are (all three tasks now), else the
+runs of ``experiments/solve.py``. With ``--cpu`` they are the best hierarchical seeds of
 ``experiments/hrl_vs_flat.py --cpu`` on each task.
 
     python experiments/trajectories.py [--tasks cliff maze goal] [--episodes 256] \

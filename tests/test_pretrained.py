@@ -103,6 +103,13 @@ def test_ship_refuses_a_policy_below_its_threshold_and_records_one_it_ships(runs
     assert record["evaluation"]["episodes"] == 2 and record["evaluation"]["card"]
 
 
+def test_ship_scores_a_goal_policy_on_the_papers_reward_whatever_it_trained_on(tmp_path,
+                                                                              monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the shipped policy's pictures folder
+    assert Evaluation("goal").config.goal_reward == "progress"  # the shipped policy's own
+    assert ship.scored("goal").config.goal_reward == "paper"
+
+
 def test_a_run_begun_from_another_runs_checkpoint_records_the_whole_chain(tmp_path):
     def run(name, iterations, seconds, init_from=None):
         rows = [{"iteration": i, "seconds": seconds} for i in range(1, iterations + 1)]
@@ -138,7 +145,7 @@ def untrained_like(trained: Evaluation) -> Evaluation:
 @pytest.mark.parametrize("name", pretrained.names())
 def test_each_shipped_policy_beats_an_untrained_one(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    trained = Evaluation(name)
+    trained = Evaluation(name).on()
     scores = [summarize(trained.config.task, policy.run(4, EVALUATION_SEED))["mean_return"]
               for policy in (trained, untrained_like(trained))]
     assert scores[0] > scores[1] + SHIPPED_MARGIN, scores

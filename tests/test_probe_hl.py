@@ -108,9 +108,10 @@ def test_bad_images_and_checkpoints_are_refused_in_one_line(runs, tmp_path):
         assert problem in str(info.value.code)
 
 
-def test_probe_scenes_casts_real_style_scenes_and_holds_the_hls_commands(tmp_path):
-    """experiments/probe_scenes.py on the committed goal checkpoint: 16-bit PNGs in mm with
-    missing pixels, the pillar where the scene puts it, and each command's 1 s turn."""
+def test_probe_scenes_casts_real_style_scenes_and_holds_the_hls_commands(tmp_path, monkeypatch):
+    """experiments/probe_scenes.py on the shipped goal policy: 16-bit PNGs in mm with missing
+    pixels, the pillar where the scene puts it, and each command's 1 s turn."""
+    monkeypatch.chdir(tmp_path)  # the shipped policy's pictures folder
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "experiments"))
