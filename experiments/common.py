@@ -124,7 +124,7 @@ class Experiment:
     def seeds(self, label: str, options: list[str], seeds=SEEDS) -> list[Path]:
         """Train ``seeds`` of one setting together (one sweep); their run directories."""
         out = self.work / label
-        if (out / members.RESULTS_FILE).exists():  # done in an earlier call
+        if self.finished(out):  # done in an earlier call
             self.commands.append(earlier_command(out))
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
@@ -132,6 +132,8 @@ class Experiment:
         if (out / sweep.SWEEP_FILE).exists():  # begun in an earlier call
             self.commands.append(earlier_command(out))
             argv = ["--resume", str(out), "--quiet"]
+            if not self.profile:  # on to this call's iterations, past any earlier scoring
+                argv += ["--iterations", str(self.args.iterations)]
         else:
             out.mkdir(parents=True, exist_ok=True)
             # the whole run's cap: each call's --minutes below is what is left of it
@@ -149,6 +151,17 @@ class Experiment:
             reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))
             self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
         return members_of(out)
+
+    def finished(self, out: Path) -> bool:
+        """Whether the sweep in ``out`` is scored at this call's cap. A capped sweep scored
+        earlier, at a lower cap (``--minutes`` or ``--iterations``), trains on to this one."""
+        if not (out / members.RESULTS_FILE).exists():
+            return False
+        if self.profile:
+            return True
+        rows = trained_rows(out)
+        reached = int(rows[-1]["iteration"]) if rows else 0
+        return trained_minutes(out) >= self.args.minutes or reached >= self.args.iterations
 
     def call_minutes_left(self) -> float:
         if self.args.stop_after is None:
@@ -310,12 +323,16 @@ def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
 
 
-def trained_minutes(sweep_dir: Path) -> float:
-    """The iterations' wall-clock time so far (the members train together: the first's log)."""
+def trained_rows(sweep_dir: Path) -> list[dict]:
+    """The iterations so far (the members train together: the first's log)."""
     if not (sweep_dir / members.MEMBERS_DIR).is_dir() or not members_of(sweep_dir):
-        return 0.0
-    rows = progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
-    return sum(float(r["seconds"]) for r in rows) / 60.0
+        return []
+    return progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
+
+
+def trained_minutes(sweep_dir: Path) -> float:
+    """The iterations' wall-clock time so far."""
+    return sum(float(r["seconds"]) for r in trained_rows(sweep_dir)) / 60.0
 
 
 def write_run_rows(writer, label: str, run_dir: Path) -> None:

@@ -134,6 +134,32 @@ def test_a_capped_sweeps_command_file_holds_the_whole_cap(make_experiment, monke
     assert experiment.commands[-1].endswith("--quiet --minutes 10.00")  # this call's share
 
 
+def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
+    sweep_dir = experiment.work / "cliff"
+    (sweep_dir / common.members.MEMBERS_DIR / "seed-0").mkdir(parents=True)
+    (sweep_dir / common.sweep.SWEEP_FILE).write_text("{}")
+    (sweep_dir / common.members.RESULTS_FILE).write_text("member,mean_return\n")
+
+    def trained(iterations: int, seconds: float) -> None:
+        common.progress.write_rows(
+            sweep_dir / common.members.MEMBERS_DIR / "seed-0" / common.progress.CSV_FILE,
+            [{"iteration": i + 1, "seconds": seconds} for i in range(iterations)],
+            ["iteration", "seconds"])
+
+    trained(3, 60.0)  # scored by hand after 3 minutes
+    assert not experiment.finished(sweep_dir)
+    resumed = []
+    monkeypatch.setattr(experiment, "run_sweep", resumed.append)
+    experiment.seeds("cliff", ["--task", "cliff"])
+    assert resumed[0][:4] == ["--resume", str(sweep_dir), "--quiet", "--iterations"]
+    assert resumed[0][4] == "5"
+    trained(5, 60.0)  # the iteration cap reached
+    assert experiment.finished(sweep_dir)
+    trained(2, 330.0)  # the minutes' cap reached
+    assert experiment.finished(sweep_dir)
+
+
 def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkeypatch):
     trained = []
 
