@@ -153,15 +153,17 @@ class Experiment:
         return members_of(out)
 
     def finished(self, out: Path) -> bool:
-        """Whether the sweep in ``out`` is scored at this call's cap. A capped sweep scored
-        earlier, at a lower cap (``--minutes`` or ``--iterations``), trains on to this one."""
-        if not (out / members.RESULTS_FILE).exists():
+        """Whether the sweep in ``out`` is scored at this call's cap: its results are of an
+        iteration at which ``--minutes`` or ``--iterations`` ran out. A capped sweep scored
+        earlier, below the cap, trains on to it (its old results stand until it is scored)."""
+        results = progress.read_rows(out / members.RESULTS_FILE)
+        if not results:
             return False
         if self.profile:
             return True
-        rows = trained_rows(out)
-        reached = int(rows[-1]["iteration"]) if rows else 0
-        return trained_minutes(out) >= self.args.minutes or reached >= self.args.iterations
+        scored = min(int(r["iterations"]) for r in results)
+        return (scored >= self.args.iterations
+                or trained_minutes(out, through=scored) >= self.args.minutes)
 
     def call_minutes_left(self) -> float:
         if self.args.stop_after is None:
@@ -323,16 +325,14 @@ def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
 
 
-def trained_rows(sweep_dir: Path) -> list[dict]:
-    """The iterations so far (the members train together: the first's log)."""
+def trained_minutes(sweep_dir: Path, through: int | None = None) -> float:
+    """The iterations' wall-clock time so far, or up to iteration ``through`` (the members
+    train together: the first's log)."""
     if not (sweep_dir / members.MEMBERS_DIR).is_dir() or not members_of(sweep_dir):
-        return []
-    return progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
-
-
-def trained_minutes(sweep_dir: Path) -> float:
-    """The iterations' wall-clock time so far."""
-    return sum(float(r["seconds"]) for r in trained_rows(sweep_dir)) / 60.0
+        return 0.0
+    rows = progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
+    return sum(float(r["seconds"]) for r in rows
+               if through is None or int(r["iteration"]) <= through) / 60.0
 
 
 def write_run_rows(writer, label: str, run_dir: Path) -> None:

@@ -139,13 +139,14 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     sweep_dir = experiment.work / "cliff"
     (sweep_dir / common.members.MEMBERS_DIR / "seed-0").mkdir(parents=True)
     (sweep_dir / common.sweep.SWEEP_FILE).write_text("{}")
-    (sweep_dir / common.members.RESULTS_FILE).write_text("member,mean_return\n")
 
-    def trained(iterations: int, seconds: float) -> None:
+    def trained(iterations: int, seconds: float, scored: int | None = None) -> None:
         common.progress.write_rows(
             sweep_dir / common.members.MEMBERS_DIR / "seed-0" / common.progress.CSV_FILE,
             [{"iteration": i + 1, "seconds": seconds} for i in range(iterations)],
             ["iteration", "seconds"])
+        (sweep_dir / common.members.RESULTS_FILE).write_text(
+            f"member,iterations\nseed-0,{scored or iterations}\n")
 
     trained(3, 60.0)  # scored by hand after 3 minutes
     assert not experiment.finished(sweep_dir)
@@ -154,6 +155,8 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     experiment.seeds("cliff", ["--task", "cliff"])
     assert resumed[0][:4] == ["--resume", str(sweep_dir), "--quiet", "--iterations"]
     assert resumed[0][4] == "5"
+    trained(5, 60.0, scored=3)  # trained on to the cap, killed before it was scored again
+    assert not experiment.finished(sweep_dir)
     trained(5, 60.0)  # the iteration cap reached
     assert experiment.finished(sweep_dir)
     trained(2, 330.0)  # the minutes' cap reached
