@@ -144,9 +144,10 @@ class Experiment:
             argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
         if self.call_minutes_left() <= 0:
             self.stop_call(label)
-        self.run_sweep(argv)
-        if not (out / members.RESULTS_FILE).exists():
-            if trained_minutes(out) < self.args.minutes:  # this call's time ran out first
+        if not at_cap(out, self.args.minutes):  # (at it: trained, but killed before scoring)
+            self.run_sweep(argv)
+        if not self.finished(out):
+            if not at_cap(out, self.args.minutes):  # this call's time ran out first
                 self.stop_call(label)
             reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))
             self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
@@ -163,7 +164,7 @@ class Experiment:
             return True
         scored = min(int(r["iterations"]) for r in results)
         return (scored >= self.args.iterations
-                or trained_minutes(out, through=scored) >= self.args.minutes)
+                or at_cap(out, self.args.minutes, through=scored))
 
     def call_minutes_left(self) -> float:
         if self.args.stop_after is None:
@@ -325,14 +326,26 @@ def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
 
 
-def trained_minutes(sweep_dir: Path, through: int | None = None) -> float:
-    """The iterations' wall-clock time so far, or up to iteration ``through`` (the members
+def iteration_minutes(sweep_dir: Path, through: int | None = None) -> list[float]:
+    """Each iteration's wall-clock minutes so far, or up to iteration ``through`` (the members
     train together: the first's log)."""
     if not (sweep_dir / members.MEMBERS_DIR).is_dir() or not members_of(sweep_dir):
-        return 0.0
+        return []
     rows = progress.read_rows(members_of(sweep_dir)[0] / progress.CSV_FILE)
-    return sum(float(r["seconds"]) for r in rows
-               if through is None or int(r["iteration"]) <= through) / 60.0
+    return [float(r["seconds"]) / 60.0 for r in rows
+            if through is None or int(r["iteration"]) <= through]
+
+
+def trained_minutes(sweep_dir: Path, through: int | None = None) -> float:
+    return sum(iteration_minutes(sweep_dir, through))
+
+
+def at_cap(sweep_dir: Path, cap: float, through: int | None = None) -> bool:
+    """Whether the sweep has trained ``cap`` minutes, give or take its last iteration: the
+    sweep's ``--minutes`` clock also runs while it logs and checkpoints, which the iterations'
+    times leave out, so a sweep stopped by the cap may log a little less than it."""
+    minutes = iteration_minutes(sweep_dir, through)
+    return bool(minutes) and sum(minutes) + minutes[-1] >= cap
 
 
 def write_run_rows(writer, label: str, run_dir: Path) -> None:

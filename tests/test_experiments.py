@@ -124,7 +124,7 @@ def test_a_capped_sweeps_command_file_holds_the_whole_cap(make_experiment, monke
     def finished_sweep(argv):  # what a sweep leaves behind, without training one
         out = Path(argv[argv.index("--out") + 1])
         (out / common.members.MEMBERS_DIR / "seed-0").mkdir(parents=True)
-        (out / common.members.RESULTS_FILE).write_text("member,mean_return\n")
+        (out / common.members.RESULTS_FILE).write_text("member,iterations\nseed-0,5\n")
         experiment.record("sweep", argv)
 
     monkeypatch.setattr(experiment, "run_sweep", finished_sweep)
@@ -152,7 +152,8 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     assert not experiment.finished(sweep_dir)
     resumed = []
     monkeypatch.setattr(experiment, "run_sweep", resumed.append)
-    experiment.seeds("cliff", ["--task", "cliff"])
+    with pytest.raises(SystemExit):  # trained nothing here: the call ends, its old results
+        experiment.seeds("cliff", ["--task", "cliff"])  # not drawn as the cap's
     assert resumed[0][:4] == ["--resume", str(sweep_dir), "--quiet", "--iterations"]
     assert resumed[0][4] == "5"
     trained(5, 60.0, scored=3)  # trained on to the cap, killed before it was scored again
@@ -161,6 +162,28 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     assert experiment.finished(sweep_dir)
     trained(2, 330.0)  # the minutes' cap reached
     assert experiment.finished(sweep_dir)
+    trained(4, 148.0)  # 9.9 minutes: stopped by the cap, whose clock also ran while it logged
+    assert experiment.finished(sweep_dir)
+    trained(4, 100.0)  # 6.7 minutes: more than an iteration short
+    assert not experiment.finished(sweep_dir)
+
+
+def test_a_sweep_trained_to_its_cap_but_not_scored_is_scored_without_training(
+        make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
+    sweep_dir = experiment.work / "cliff"
+    member = sweep_dir / common.members.MEMBERS_DIR / "seed-0"
+    member.mkdir(parents=True)
+    (sweep_dir / common.sweep.SWEEP_FILE).write_text("{}")
+    common.progress.write_rows(member / common.progress.CSV_FILE,
+                               [{"iteration": i + 1, "seconds": 148.0} for i in range(4)],
+                               ["iteration", "seconds"])
+    monkeypatch.setattr(common.checkpoints, "manager",
+                        lambda d: argparse.Namespace(latest_step=lambda: 4))
+    ran = []
+    monkeypatch.setattr(experiment, "run_sweep", ran.append)
+    experiment.seeds("cliff", ["--task", "cliff"])
+    assert ran == [["--resume", str(sweep_dir), "--iterations", "4", "--quiet"]]
 
 
 def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkeypatch):
