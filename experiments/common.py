@@ -139,17 +139,18 @@ class Experiment:
             # the whole run's cap: each call's --minutes below is what is left of it
             capped = argv if self.profile else [*argv, "--minutes", f"{self.args.minutes:g}"]
             (out / COMMAND_FILE).write_text(command_line("sweep", capped) + "\n")
-        left = self.args.minutes - trained_minutes(out)
+        # a killed call may have logged iterations past the checkpoints it resumes from
+        left = self.args.minutes - trained_minutes(out, through=checkpointed(out))
         if not self.profile:
             argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
         if self.call_minutes_left() <= 0:
             self.stop_call(label)
-        if not at_cap(out, self.args.minutes):  # (at it: trained, but killed before scoring)
-            self.run_sweep(argv)
+        if not at_cap(out, self.args.minutes, through=checkpointed(out)):
+            self.run_sweep(argv)  # (at the cap already: trained, but killed before scoring)
         if not self.finished(out):
-            if not at_cap(out, self.args.minutes):  # this call's time ran out first
-                self.stop_call(label)
-            reached = min(checkpoints.manager(d).latest_step() for d in members_of(out))
+            reached = checkpointed(out)
+            if not at_cap(out, self.args.minutes, through=reached):
+                self.stop_call(label)  # this call's time ran out first
             self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
         return members_of(out)
 
@@ -324,6 +325,14 @@ def from_repo(path: Path | str) -> str:
 
 def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
+
+
+def checkpointed(sweep_dir: Path) -> int:
+    """The last iteration that every member of the sweep has a checkpoint of (0: none)."""
+    if not (sweep_dir / members.MEMBERS_DIR).is_dir():
+        return 0
+    return min((checkpoints.manager(d).latest_step() or 0 for d in members_of(sweep_dir)),
+               default=0)
 
 
 def iteration_minutes(sweep_dir: Path, through: int | None = None) -> list[float]:
