@@ -60,6 +60,9 @@ THRESHOLDS = {"cliff": ("mean_return", 8.0), "maze": ("mean_return", 5.0),
 HIERARCHICAL = "hierarchical (hrl)"  # hrl_vs_flat's label of the hierarchical policy
 
 
+# what a sweep spends before its --minutes clock starts: loading, restoring and compiling (13.6
+# to 42.6 s of compiling for the figures' 12-member programs on an H200, 2026-12-24)
+SWEEP_START_MINUTES = 1.0
 # each training run's cap: (minutes, iterations) of the figures' scripts (those with a CPU
 # study), which train the solving config's population, and of the others
 FIGURE_CAP, OTHER_CAP = (15.0, 240), (10.0, 200)
@@ -141,9 +144,10 @@ class Experiment:
             (out / COMMAND_FILE).write_text(command_line("sweep", capped) + "\n")
         # a killed call may have logged iterations past the checkpoints it resumes from
         left = self.args.minutes - trained_minutes(out, through=checkpointed(out))
+        call_left = self.call_minutes_left() - SWEEP_START_MINUTES
         if not self.profile:
-            argv += ["--minutes", f"{max(min(left, self.call_minutes_left()), 0.01):.2f}"]
-        if self.call_minutes_left() <= 0:
+            argv += ["--minutes", f"{max(min(left, call_left), 0.01):.2f}"]
+        if call_left <= 0:
             self.stop_call(label)
         if not at_cap(out, self.args.minutes, through=checkpointed(out)):
             self.run_sweep(argv)  # (at the cap already: trained, but killed before scoring)

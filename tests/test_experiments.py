@@ -134,6 +134,16 @@ def test_a_capped_sweeps_command_file_holds_the_whole_cap(make_experiment, monke
     assert experiment.commands[-1].endswith("--quiet --minutes 10.00")  # this call's share
 
 
+def test_a_calls_sweep_leaves_its_start_out_of_the_calls_minutes(make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)
+    experiment.args.stop_after = 5.0  # the call's wall clock; the sweep compiles first
+    ran = []
+    monkeypatch.setattr(experiment, "run_sweep", ran.append)
+    with pytest.raises(SystemExit):  # the fake sweep trains nothing: the call ends
+        experiment.seeds("maze-hrl", ["--task", "maze"])
+    assert ran[0][-2:] == ["--minutes", "4.00"]
+
+
 def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, monkeypatch):
     experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
     sweep_dir = experiment.work / "cliff"
