@@ -178,38 +178,35 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     assert not experiment.finished(sweep_dir)
 
 
-def test_a_sweep_trained_to_its_cap_but_not_scored_is_scored_without_training(
-        make_experiment, monkeypatch):
-    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
+def begun_sweep(experiment, monkeypatch, logged: int, kept: int) -> tuple[Path, list]:
+    """A sweep begun in an earlier call: ``logged`` iterations of 148 s in its log, checkpoints
+    through ``kept``; and the list that collects what ``run_sweep`` is asked to run."""
     sweep_dir = experiment.work / "cliff"
     member = sweep_dir / common.members.MEMBERS_DIR / "seed-0"
     member.mkdir(parents=True)
     (sweep_dir / common.sweep.SWEEP_FILE).write_text("{}")
     common.progress.write_rows(member / common.progress.CSV_FILE,
-                               [{"iteration": i + 1, "seconds": 148.0} for i in range(4)],
+                               [{"iteration": i + 1, "seconds": 148.0} for i in range(logged)],
                                ["iteration", "seconds"])
     monkeypatch.setattr(common.checkpoints, "manager",
-                        lambda d: argparse.Namespace(latest_step=lambda: 4))
+                        lambda d: argparse.Namespace(latest_step=lambda: kept))
     ran = []
     monkeypatch.setattr(experiment, "run_sweep", ran.append)
+    return sweep_dir, ran
+
+
+def test_a_sweep_trained_to_its_cap_but_not_scored_is_scored_without_training(
+        make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
+    sweep_dir, ran = begun_sweep(experiment, monkeypatch, logged=4, kept=4)  # 9.9 minutes
     experiment.seeds("cliff", ["--task", "cliff"])
     assert ran == [["--resume", str(sweep_dir), "--iterations", "4", "--quiet"]]
 
 
 def test_a_sweep_killed_past_its_last_checkpoint_trains_the_minutes_it_lost(
         make_experiment, monkeypatch):
-    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
-    sweep_dir = experiment.work / "cliff"
-    member = sweep_dir / common.members.MEMBERS_DIR / "seed-0"
-    member.mkdir(parents=True)
-    (sweep_dir / common.sweep.SWEEP_FILE).write_text("{}")
-    common.progress.write_rows(member / common.progress.CSV_FILE,  # 12.3 minutes logged
-                               [{"iteration": i + 1, "seconds": 148.0} for i in range(5)],
-                               ["iteration", "seconds"])
-    monkeypatch.setattr(common.checkpoints, "manager",  # but only 2 iterations (4.9) kept
-                        lambda d: argparse.Namespace(latest_step=lambda: 2))
-    ran = []
-    monkeypatch.setattr(experiment, "run_sweep", ran.append)
+    experiment = make_experiment(cpu=False)
+    _, ran = begun_sweep(experiment, monkeypatch, logged=5, kept=2)  # 12.3 minutes, 4.9 kept
     with pytest.raises(SystemExit):  # the fake sweep trains nothing: the call ends
         experiment.seeds("cliff", ["--task", "cliff"])
     assert ran[0][-2:] == ["--minutes", "5.07"]  # 10 minutes less those of iterations 1, 2
