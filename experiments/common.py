@@ -142,21 +142,26 @@ class Experiment:
             # the whole run's cap: each call's --minutes below is what is left of it
             capped = argv if self.profile else [*argv, "--minutes", f"{self.args.minutes:g}"]
             (out / COMMAND_FILE).write_text(command_line("sweep", capped) + "\n")
-        # a killed call may have logged iterations past the checkpoints it resumes from
-        left = self.args.minutes - trained_minutes(out, through=checkpointed(out))
+        kept = checkpointed(out)  # a killed call may have logged iterations past its last
+        left = self.args.minutes - trained_minutes(out, through=kept)
         call_left = self.call_minutes_left() - SWEEP_START_MINUTES
         if not self.profile:
             argv += ["--minutes", f"{max(min(left, call_left), 0.01):.2f}"]
         if call_left <= 0:
             self.stop_call(label)
-        if not at_cap(out, self.args.minutes, through=checkpointed(out)):
-            self.run_sweep(argv)  # (at the cap already: trained, but killed before scoring)
+        if not self.trained_to_cap(out, kept):  # (else trained, but killed before scoring)
+            self.run_sweep(argv)
         if not self.finished(out):
-            reached = checkpointed(out)
-            if not at_cap(out, self.args.minutes, through=reached):
+            kept = checkpointed(out)
+            if not self.trained_to_cap(out, kept):
                 self.stop_call(label)  # this call's time ran out first
-            self.run_sweep(["--resume", str(out), "--iterations", str(reached), "--quiet"])
+            self.run_sweep(["--resume", str(out), "--iterations", str(kept), "--quiet"])
         return members_of(out)
+
+    def trained_to_cap(self, out: Path, through: int) -> bool:
+        """Whether the sweep in ``out`` used up its minutes through iteration ``through`` (a
+        profile's sweeps have no minutes' cap: they train to their iterations)."""
+        return not self.profile and at_cap(out, self.args.minutes, through)
 
     def finished(self, out: Path) -> bool:
         """Whether the sweep in ``out`` is scored at this call's cap: its results are of an
@@ -168,8 +173,7 @@ class Experiment:
         if self.profile:
             return True
         scored = min(int(r["iterations"]) for r in results)
-        return (scored >= self.args.iterations
-                or at_cap(out, self.args.minutes, through=scored))
+        return scored >= self.args.iterations or self.trained_to_cap(out, scored)
 
     def call_minutes_left(self) -> float:
         if self.args.stop_after is None:

@@ -212,6 +212,15 @@ def test_a_sweep_killed_past_its_last_checkpoint_trains_the_minutes_it_lost(
     assert ran[0][-2:] == ["--minutes", "5.07"]  # 10 minutes less those of iterations 1, 2
 
 
+def test_a_cpu_studys_sweep_trains_to_its_iterations_whatever_its_minutes(
+        make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=True)  # its sweeps have no minutes' cap
+    sweep_dir, ran = begun_sweep(experiment, monkeypatch, logged=5, kept=5)  # past 10 minutes
+    with pytest.raises(SystemExit):  # the fake sweep trains nothing: the call ends
+        experiment.seeds("cliff", ["--task", "cliff"])
+    assert ran == [["--resume", str(sweep_dir), "--quiet"]]
+
+
 def test_figures_that_name_one_sweeps_prefix_share_its_sweeps(experiment, monkeypatch):
     trained = []
 
