@@ -142,20 +142,20 @@ class Experiment:
             # the whole run's cap: each call's --minutes below is what is left of it
             capped = argv if self.profile else [*argv, "--minutes", f"{self.args.minutes:g}"]
             (out / COMMAND_FILE).write_text(command_line("sweep", capped) + "\n")
-        kept = checkpointed(out)  # a killed call may have logged iterations past its last
-        left = self.args.minutes - trained_minutes(out, through=kept)
+        saved = checkpointed(out)  # a killed call may have logged iterations past its last
+        left = self.args.minutes - trained_minutes(out, through=saved)
         call_left = self.call_minutes_left() - SWEEP_START_MINUTES
         if not self.profile:
             argv += ["--minutes", f"{max(min(left, call_left), 0.01):.2f}"]
         if call_left <= 0:
             self.stop_call(label)
-        if not self.trained_to_cap(out, kept):  # (else trained, but killed before scoring)
+        if not self.trained_to_cap(out, saved):  # (else trained, but killed before scoring)
             self.run_sweep(argv)
         if not self.finished(out):
-            kept = checkpointed(out)
-            if not self.trained_to_cap(out, kept):
+            saved = checkpointed(out)
+            if not self.trained_to_cap(out, saved):
                 self.stop_call(label)  # this call's time ran out first
-            self.run_sweep(["--resume", str(out), "--iterations", str(kept), "--quiet"])
+            self.run_sweep(["--resume", str(out), "--iterations", str(saved), "--quiet"])
         return members_of(out)
 
     def trained_to_cap(self, out: Path, through: int) -> bool:
@@ -357,12 +357,17 @@ def trained_minutes(sweep_dir: Path, through: int | None = None) -> float:
     return sum(iteration_minutes(sweep_dir, through))
 
 
+# the share of a sweep's --minutes that goes to logging and checkpointing between iterations,
+# which the iterations' times leave out (3.3% for 12 members on an H200, 2026-12-24)
+BETWEEN_ITERATIONS = 0.05
+
+
 def at_cap(sweep_dir: Path, cap: float, through: int | None = None) -> bool:
-    """Whether the sweep has trained ``cap`` minutes, give or take its last iteration: the
-    sweep's ``--minutes`` clock also runs while it logs and checkpoints, which the iterations'
-    times leave out, so a sweep stopped by the cap may log a little less than it."""
+    """Whether the sweep has trained ``cap`` minutes, give or take its last iteration or the
+    time it spends between iterations: a sweep stopped by its ``--minutes`` logs a little less
+    than them."""
     minutes = iteration_minutes(sweep_dir, through)
-    return bool(minutes) and sum(minutes) + minutes[-1] >= cap
+    return bool(minutes) and sum(minutes) + max(minutes[-1], BETWEEN_ITERATIONS * cap) >= cap
 
 
 def write_run_rows(writer, label: str, run_dir: Path) -> None:

@@ -176,6 +176,11 @@ def test_a_sweep_scored_at_a_lower_cap_trains_on_to_this_calls(make_experiment, 
     assert experiment.finished(sweep_dir)
     trained(4, 100.0)  # 6.7 minutes: more than an iteration short
     assert not experiment.finished(sweep_dir)
+    experiment.args.iterations = 50  # so that only the minutes' cap ends it
+    trained(40, 14.4)  # 9.6 minutes: over an iteration short, but within the time between
+    assert experiment.finished(sweep_dir)
+    trained(40, 13.5)  # 9.0 minutes
+    assert not experiment.finished(sweep_dir)
 
 
 def begun_sweep(experiment, monkeypatch, logged: int, kept: int) -> tuple[Path, list]:
