@@ -34,6 +34,7 @@ from pixels2legs import formatting
 from pixels2legs.apps import sweep
 from pixels2legs.learn import (checkpoints, compile_cache, figures, members, pretrained,
                                 progress)
+from pixels2legs.learn.trainer import TrainConfig
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -132,6 +133,9 @@ class Experiment:
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]
+        shared = [] if (out / sweep.SWEEP_FILE).exists() else self.shared_members(argv)
+        if shared:
+            return shared
         if (out / sweep.SWEEP_FILE).exists():  # begun in an earlier call
             self.commands.append(earlier_command(out))
             argv = ["--resume", str(out), "--quiet"]
@@ -157,6 +161,38 @@ class Experiment:
                 self.stop_call(label)  # this call's time ran out first
             self.run_sweep(["--resume", str(out), "--iterations", str(saved), "--quiet"])
         return members_of(out)
+
+    def shared_members(self, argv: list[str]) -> list[Path]:
+        """The run directories of the members that ``argv`` would train, where a finished
+        sweep of this study (any figure's) trained them: the same config for every seed, the
+        same cap and scoring. So a setting that two figures show trains once, even as the
+        variant of another program (``hrl_vs_flat``'s maze HRL is ``ll_transfer``'s maze from
+        scratch). [] where no sweep did."""
+        if any(word.startswith("--variant") for word in argv):
+            return []  # a program of variants: compare_members groups by its own labels
+        wanted = [comparable(config.to_dict()) for config in sweep.member_configs(argv)]
+        for sweep_file in sorted(self.work.parent.glob(f"*/*/{sweep.SWEEP_FILE}")):
+            sweep_dir = sweep_file.parent
+            if not self.same_cap(sweep_dir):
+                continue
+            found = {comparable(json.loads((d / "config.json").read_text())): d
+                     for d in members_of(sweep_dir) if (d / "config.json").exists()}
+            if all(w in found for w in wanted):
+                runs = [found[w] for w in wanted]
+                self.commands.append(f"{earlier_command(sweep_dir)} (its members "
+                                     f"{', '.join(d.name for d in runs)})")
+                return runs
+        return []
+
+    def same_cap(self, sweep_dir: Path) -> bool:
+        """Whether ``sweep_dir`` is a finished sweep, scored on as many worlds as this study's,
+        whose command capped it as this call caps its own (a profile's: its iterations)."""
+        record = json.loads((sweep_dir / sweep.SWEEP_FILE).read_text())
+        if record.get("eval_episodes") != int(EVAL_EPISODES[self.profile]):
+            return False
+        if not self.profile and cap_of(sweep_dir) != (self.args.minutes, self.args.iterations):
+            return False
+        return self.finished(sweep_dir)
 
     def trained_to_cap(self, out: Path, through: int) -> bool:
         """Whether the sweep in ``out`` used up its minutes through iteration ``through`` (a
@@ -210,10 +246,8 @@ class Experiment:
             groups = {label: self.seeds(f"{sweeps or file}-{slug(label)}", options)
                       for label, options in settings.items()}
         self.curves(file, groups, title)
-        for label, run_dirs in groups.items():  # each sweep's evaluations, trained and untrained
-            for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
-                shutil.copy(run_dirs[0].parent.parent / table,
-                            self.results / f"{file}-{slug(label)}-{table}")
+        for label, run_dirs in groups.items():
+            write_evaluations(run_dirs, self.results, f"{file}-{slug(label)}-")
         return {label: summary(run_dirs) for label, run_dirs in groups.items()}
 
     def compare_members(self, file: str, options: list[str], variants: dict[str, list[str]],
@@ -331,6 +365,26 @@ def from_repo(path: Path | str) -> str:
     return str(resolved.relative_to(REPO)) if resolved.is_relative_to(REPO) else str(resolved)
 
 
+def cap_of(sweep_dir: Path) -> tuple[float, int] | None:
+    """The minutes and iterations that the command in ``sweep_dir``'s ``command.txt`` capped it
+    at (None without one, or without both)."""
+    kept = sweep_dir / COMMAND_FILE
+    words = shlex.split(kept.read_text()) if kept.exists() else []
+    if "--minutes" not in words or "--iterations" not in words:
+        return None
+    return (float(words[words.index("--minutes") + 1]),
+            int(words[words.index("--iterations") + 1]))
+
+
+def comparable(config: dict) -> str:
+    """A run's config (``config.json``'s form, with any fields it lacks at their defaults) as a
+    key that two runs share when they train alike: all but its iterations, which resuming and
+    scoring set."""
+    full = TrainConfig.from_dict(config).to_dict()
+    full.pop("iterations")
+    return json.dumps(full, sort_keys=True)
+
+
 def members_of(sweep_dir: Path) -> list[Path]:
     return sorted((sweep_dir / members.MEMBERS_DIR).iterdir())
 
@@ -398,6 +452,19 @@ def evaluations(run_dirs: list[Path]) -> list[dict]:
     rows = progress.read_rows(sweep_dir / members.RESULTS_FILE)
     names = {d.name for d in run_dirs}
     return [r for r in rows if r["member"] in names]
+
+
+def write_evaluations(run_dirs: list[Path], folder: Path, prefix: str) -> None:
+    """The evaluations of these members (``results.csv``) and of their seeds' untrained
+    policies (``untrained.csv``), as ``folder/<prefix><table>``: their rows only, since a sweep
+    that another figure shares holds other members too."""
+    mine = evaluations(run_dirs)
+    seeds, variants = ({r.get(key) for r in mine} for key in ("seed", "variant"))
+    untrained = [r for r in progress.read_rows(run_dirs[0].parent.parent / members.UNTRAINED_FILE)
+                 if r.get("seed") in seeds and r.get("variant") in variants]
+    for table, rows in ((members.RESULTS_FILE, mine), (members.UNTRAINED_FILE, untrained)):
+        if rows:
+            progress.write_rows(folder / f"{prefix}{table}", rows, list(rows[0]))
 
 
 def mean_of(rows: list[dict], key: str) -> float:

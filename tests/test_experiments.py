@@ -6,6 +6,7 @@ import functools
 import importlib.metadata
 import json
 import math
+import shlex
 import shutil
 import sys
 from pathlib import Path
@@ -877,3 +878,61 @@ def test_turning_first_needs_the_robot_frame():
     world_frame = argparse.Namespace(config=argparse.Namespace(task_frame="world"))
     with pytest.raises(SystemExit, match="robot frame"):
         oracle_hl.with_turn_first(world_frame, 1.0)
+
+
+def shared_sweep(experiment, minutes: str = "10") -> Path:
+    """Another figure's finished sweep, ``scratch`` and ``frozen`` variants of the maze at this
+    study's config for seeds 0, 1 and 2, capped at ``minutes`` and 5 iterations, scored."""
+    sweep_dir = experiment.work.parent / "other" / "maze"
+    argv = ["--seeds", *common.SEEDS, *experiment.config, "--task", "maze", "--variant=scratch=",
+            "--variant=frozen=--ll-from goal", "--eval-episodes", "256", "--out", str(sweep_dir)]
+    (sweep_dir / common.COMMAND_FILE).parent.mkdir(parents=True)
+    (sweep_dir / common.COMMAND_FILE).write_text(f"python -m pixels2legs.sweep {shlex.join(argv)}"
+                                                 f" --minutes {minutes}\n")
+    (sweep_dir / common.sweep.SWEEP_FILE).write_text(json.dumps({"eval_episodes": 256}))
+    configs, labels = common.sweep.member_configs(argv), ["scratch"] * 3 + ["frozen"] * 3
+    rows = []
+    for config, label in zip(configs, labels):
+        member = sweep_dir / common.members.MEMBERS_DIR / f"seed{config.seed}-{label}"
+        member.mkdir(parents=True)
+        (member / "config.json").write_text(json.dumps(config.to_dict()))
+        rows.append({"member": member.name, "seed": config.seed, "variant": label,
+                     "iterations": 5, "mean_return": config.seed + 10 * (label == "frozen"),
+                     "success_rate": 0})
+    common.progress.write_rows(sweep_dir / common.members.RESULTS_FILE, rows, list(rows[0]))
+    common.progress.write_rows(sweep_dir / common.members.UNTRAINED_FILE,
+                               [{k: r[k] for k in ("seed", "variant", "mean_return")}
+                                for r in rows], ["seed", "variant", "mean_return"])
+    return sweep_dir
+
+
+def test_a_setting_that_another_figures_sweep_trained_alike_is_taken_from_it(make_experiment,
+                                                                              monkeypatch):
+    experiment = make_experiment(cpu=False)  # a cap of 10 minutes or 5 iterations
+    shared_sweep(experiment)
+    monkeypatch.setattr(experiment, "run_sweep", lambda argv: pytest.fail("trained again"))
+    monkeypatch.setattr(experiment, "curves", lambda *args: None)
+    results = experiment.compare("maze", {"hrl": ["--task", "maze"]}, "t")
+    assert results["hrl"]["eval_return_per_seed"] == [0.0, 1.0, 2.0]  # scratch, not frozen
+    assert experiment.commands[-1].endswith("(its members seed0-scratch, seed1-scratch, "
+                                            "seed2-scratch)")
+    assert "--variant=scratch=" in experiment.commands[-1]
+    kept = common.progress.read_rows(experiment.results / "maze-hrl-untrained.csv")
+    assert [(r["seed"], r["variant"]) for r in kept] == [("0", "scratch"), ("1", "scratch"),
+                                                         ("2", "scratch")]
+    assert not (experiment.work / "maze-hrl").exists()
+
+
+@pytest.mark.parametrize("change", ["another cap", "another task", "not scored"])
+def test_a_sweep_that_trained_otherwise_or_is_unfinished_is_not_shared(make_experiment,
+                                                                       monkeypatch, change):
+    experiment = make_experiment(cpu=False)
+    sweep_dir = shared_sweep(experiment, minutes="20" if change == "another cap" else "10")
+    if change == "not scored":
+        (sweep_dir / common.members.RESULTS_FILE).unlink()
+    task = "cliff" if change == "another task" else "maze"
+    ran = []
+    monkeypatch.setattr(experiment, "run_sweep", ran.append)
+    with pytest.raises(SystemExit):  # the fake sweep trains nothing: the call ends
+        experiment.seeds("maze-hrl", ["--task", task])
+    assert ran and "--out" in ran[0]

@@ -122,23 +122,12 @@ RESUME_KEEPS = {"resume", "iterations", "minutes", "quiet"}
 
 def plan_from_args(args: argparse.Namespace) -> Plan:
     """The checked plan of a new sweep or search; ValueError on bad input."""
-    options.check_config_args(args)
     if args.eval_episodes < 1 or args.search < 0:
         raise ValueError("--eval-episodes must be at least 1 and --search at least 0")
     if args.search == 0 and (args.directions_range or args.top_range):
         raise ValueError("--directions-range and --top-range set the --search space; add "
                          "--search TRIALS")
-    a = ars.ARSConfig()
-    grid = Grid(seeds=tuple(args.seeds),
-                step_sizes=parse_values(args.step_sizes, float) if args.step_sizes
-                else (getattr(args, "step_size", a.step_size),),
-                noises=parse_values(args.noises, float) if args.noises
-                else (getattr(args, "noise", a.noise),),
-                variants=variants_from_args(args))
-    base = options.config_from_args(argparse.Namespace(**{
-        **vars(args), "seed": grid.seeds[0], "step_size": grid.step_sizes[0],
-        "noise": grid.noises[0]}))
-    grid.members(base)  # refuses a variant that is no train flags or changes the program
+    base, grid = grid_from_args(args)
     space = None
     if args.search:
         d = search.SearchSpace()
@@ -151,6 +140,30 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if (out / SWEEP_FILE).exists():
         raise ValueError(f"{out} already holds a sweep; continue it with --resume {out}")
     return Plan(base, grid, out, args.eval_episodes, space, args.search)
+
+
+def grid_from_args(args: argparse.Namespace) -> tuple[TrainConfig, Grid]:
+    """A new sweep's base config and grid, checked; ValueError on bad input."""
+    options.check_config_args(args)
+    a = ars.ARSConfig()
+    grid = Grid(seeds=tuple(args.seeds),
+                step_sizes=parse_values(args.step_sizes, float) if args.step_sizes
+                else (getattr(args, "step_size", a.step_size),),
+                noises=parse_values(args.noises, float) if args.noises
+                else (getattr(args, "noise", a.noise),),
+                variants=variants_from_args(args))
+    base = options.config_from_args(argparse.Namespace(**{
+        **vars(args), "seed": grid.seeds[0], "step_size": grid.step_sizes[0],
+        "noise": grid.noises[0]}))
+    grid.members(base)  # refuses a variant that is no train flags or changes the program
+    return base, grid
+
+
+def member_configs(argv: list[str]) -> list[TrainConfig]:
+    """The members' configs that the new sweep command ``argv`` would train, in its members'
+    order; ValueError on bad input."""
+    base, grid = grid_from_args(parse_args(argv))
+    return grid.members(base)
 
 
 def variants_from_args(args: argparse.Namespace) -> tuple[tuple[str, tuple[str, ...]], ...]:
