@@ -251,23 +251,29 @@ class Experiment:
         return {label: summary(run_dirs) for label, run_dirs in groups.items()}
 
     def compare_members(self, file: str, options: list[str], variants: dict[str, list[str]],
-                        title: str) -> dict:
+                        title: str, alone: dict[str, list[str]] | None = None,
+                        sweeps: str | None = None) -> dict:
         """Every setting of ``variants`` (label: train flags that leave the compiled program alone)
         as members of one sweep with ``options``, three seeds each, trained as one program
-        (``sweep --variant``); curves and summaries as ``compare``'s, and the sweep's
-        evaluations as ``file``-results.csv and -untrained.csv."""
+        (``sweep --variant``), and each of ``alone`` (label: options that change the program) as
+        a sweep of its own, named as ``compare`` names it; curves and summaries as
+        ``compare``'s, and the variants' evaluations as ``file``-results.csv and -untrained.csv."""
         argv = [*options, *(f"--variant={label}={shlex.join(flags)}"
                             for label, flags in variants.items())]
         with self.entry(file):
             run_dirs = self.seeds(file, argv)
+            solo = {label: self.seeds(f"{sweeps or file}-{slug(label)}", opts)
+                    for label, opts in (alone or {}).items()}
         sweep_dir = run_dirs[0].parent.parent
         rows = progress.read_rows(sweep_dir / members.RESULTS_FILE)
         groups = {label: [sweep_dir / members.MEMBERS_DIR / r["member"] for r in rows
                           if r["variant"] == label] for label in variants}
-        self.curves(file, groups, title)
+        self.curves(file, {**solo, **groups}, title)
         for table in (members.RESULTS_FILE, members.UNTRAINED_FILE):
             shutil.copy(sweep_dir / table, self.results / f"{file}-{table}")
-        return {label: summary(dirs) for label, dirs in groups.items()}
+        for label, dirs in solo.items():
+            write_evaluations(dirs, self.results, f"{file}-{slug(label)}-")
+        return {label: summary(dirs) for label, dirs in {**solo, **groups}.items()}
 
     def curves(self, file: str, groups: dict[str, list[Path]], title: str,
                x: str = "episodes") -> None:

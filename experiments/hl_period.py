@@ -1,5 +1,8 @@
 """HL period 1, 50, 150, 300 and variable on goal finding: learning curves (three seeds each)
 and the benchmark's speed table for the same periods (``python -m pixels2legs.bench paper``).
+Periods 50, 150 and 300 train as the variable schedule with its duration held (``--hl-hold``),
+so that they and the variable period are variants of one sweep program; period 1, whose HL runs
+at every step, is a sweep of its own. The CPU study trains each period as its own sweep.
 ``--periods`` picks some of them: their figure is ``goal-<periods>`` unless they are the
 default set (``goal``). With ``--cpu`` there is no speed table (the GPU's is the one that
 matters), and the default set leaves out period 1, which costs as much as the flat CNN (one to two
@@ -27,12 +30,29 @@ def main() -> None:
     args = p.parse_args()
     exp = Experiment("hl_period", args)
     periods, file = chosen(args.periods, exp.profile)
-    results = exp.compare(file, {f"HL period {period}": ["--task", "goal", "--hl-period", period]
-                                 for period in periods}, "goal finding: how often the HL decides",
-                          sweeps="goal")
-    if exp.profile != "cpu":
+    title = "goal finding: how often the HL decides"
+    if exp.profile == "cpu":
+        results = exp.compare(file, {label(p): ["--task", "goal", "--hl-period", p]
+                                     for p in periods}, title, sweeps="goal")
+    else:
+        results = one_program(exp, periods, file, title)
         speed_table(exp)
     exp.finish_entries({file: results})
+
+
+def label(period: str) -> str:
+    return f"HL period {period}"
+
+
+def one_program(exp: Experiment, periods: list[str], file: str, title: str) -> dict:
+    """Periods 50, 150, 300 (held: ``--hl-hold``) and variable as variants of one sweep
+    program, period 1 (its own program: the HL at every step) as a sweep beside it."""
+    alone = {label(p): ["--task", "goal", "--hl-period", p] for p in periods if p == "1"}
+    held = {label(p): [] if p == "variable" else ["--hl-hold", p]
+            for p in periods if p != "1"}
+    if not held:
+        return exp.compare(file, alone, title, sweeps="goal")
+    return exp.compare_members(file, ["--task", "goal"], held, title, alone=alone, sweeps="goal")
 
 
 def chosen(asked: list[str] | None, profile: str) -> tuple[list[str], str]:

@@ -936,3 +936,37 @@ def test_a_sweep_that_trained_otherwise_or_is_unfinished_is_not_shared(make_expe
     with pytest.raises(SystemExit):  # the fake sweep trains nothing: the call ends
         experiment.seeds("maze-hrl", ["--task", task])
     assert ran and "--out" in ran[0]
+
+
+def test_gpu_hl_periods_are_held_variants_of_one_program_and_period_1_a_sweep_beside(
+        make_experiment, monkeypatch):
+    experiment = make_experiment(cpu=False)
+    asked = {}
+
+    def finished_seeds(label, options):  # finished sweeps of two seeds, without training them
+        asked[label] = options
+        variants = [o.split("=")[1] for o in options if o.startswith("--variant=")] or [None]
+        names = {f"seed{s}-{common.slug(v or '')}": v for v in variants for s in (0, 1)}
+        rows = "".join(f"{n},{s},{v or ''},{s},0,5\n" for n, v in names.items()
+                       for s in [int(n[4])])
+        for table in (common.members.RESULTS_FILE, common.members.UNTRAINED_FILE):
+            path = experiment.work / label / table
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(f"member,seed,variant,mean_return,success_rate,iterations\n{rows}")
+        return [experiment.work / label / common.members.MEMBERS_DIR / n for n in sorted(names)]
+
+    monkeypatch.setattr(experiment, "seeds", finished_seeds)
+    drawn = {}
+    monkeypatch.setattr(experiment, "curves", lambda file, groups, title: drawn.update(groups))
+    results = hl_period.one_program(experiment, ["1", "50", "variable"], "goal-1-50-variable", "t")
+    assert asked == {"goal-1-50-variable": ["--task", "goal", "--variant=HL period 50=--hl-hold 50",
+                                            "--variant=HL period variable="],
+                     "goal-HL-period-1": ["--task", "goal", "--hl-period", "1"]}
+    assert list(results) == list(drawn) == ["HL period 1", "HL period 50", "HL period variable"]
+    assert [d.name for d in drawn["HL period 50"]] == ["seed0-HL-period-50", "seed1-HL-period-50"]
+    assert results["HL period 1"]["eval_return_per_seed"] == [0.0, 1.0]
+    assert (experiment.results / "goal-1-50-variable-HL-period-1-results.csv").exists()
+    assert (experiment.results / "goal-1-50-variable-results.csv").exists()
+    asked.clear()
+    hl_period.one_program(experiment, ["1"], "goal-1", "t")  # no held period: a sweep alone
+    assert asked == {"goal-HL-period-1": ["--task", "goal", "--hl-period", "1"]}

@@ -47,6 +47,11 @@ def flags() -> list[Flag]:
         F("--hl-period", ("schedule", "hl_period"),
           dict(help="variable or a fixed period of 1, 50, 150 or 300 LL steps (the cnn "
                     "policy: 1)"), rollout.parse_period, str),
+        F("--hl-hold", ("policy", "hl_hold"),
+          dict(type=int, metavar="P", help="hold the variable schedule's duration at P LL "
+               "steps (on its grid, 50 to 300): a fixed HL period P in the variable "
+               "schedule's program, so that a sweep trains periods as variants of one program"),
+          optional=True),
         F("--hl-grid", ("schedule", "grid"),
           dict(type=int, help="LL steps between HL passes of the variable period")),
         F("--latent-dim", ("policy", "latent_dim"), dict(type=int, help="1, 2, 4, 8")),

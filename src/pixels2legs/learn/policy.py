@@ -29,6 +29,8 @@ weights on the command at small random values instead.
 HL's outputs for the rest and the LL's weights on them start at zero and are held there
 (``held``), so the policy is an N-D one. Policies of every N then share one program's
 shapes, and ``sweep --latent-active 1 2 4 8`` trains them as members of one program.
+``hl_hold`` (an option) holds the HL's duration output the same way, at the value the variable
+schedule turns into that many LL steps: a fixed HL period in the variable schedule's program.
 
 ``hl_memory`` (an option, not the paper's; hierarchical kinds only) gives the HL a memory: an
 Elman recurrence on its tanh feature, h_t = tanh(W x_t + b + U h_{t-1}), where h is the 10-D
@@ -66,6 +68,7 @@ class PolicyConfig:
     tg_turn: bool = False  # an LL output for the TG's turning swing (not the paper's)
     latent_active: int | None = None  # command dimensions trained (None: all latent_dim)
     hl_memory: bool = False  # the HL's feature fed back to its next decision (not the paper's)
+    hl_hold: int | None = None  # LL steps the HL's duration is held at (None: the HL's choice)
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -85,6 +88,9 @@ class PolicyConfig:
         if self.latent_active is not None and not self.hierarchical:
             raise ValueError("--latent-active sets a hierarchical policy's command; the cnn "
                              "policy has none")
+        if self.hl_hold is not None and not self.hierarchical:
+            raise ValueError("--hl-hold holds a hierarchical HL's duration; the cnn policy "
+                             "acts every step")
         if self.hl_memory and not self.hierarchical:
             raise ValueError("--hl-memory gives a hierarchical HL a memory; the cnn policy has "
                              "no HL (use --policy hrl or hrl-big, or leave --hl-memory out)")
@@ -240,17 +246,30 @@ class Policy:
 
 
 def held(params, config: PolicyConfig) -> dict:
-    """A pytree of bools shaped like ``params``: True on the weights held at zero, those of the
-    command dimensions past ``config.latent_active`` (all False without it)."""
+    """A pytree of bools shaped like ``params``: True on the weights held where they start
+    (``held_values``): those of the command dimensions past ``config.latent_active``, and with
+    ``config.hl_hold`` the HL's duration output (all False without either)."""
     mask = jax.tree.map(lambda x: jnp.zeros(x.shape, bool), params)
-    active = config.latent_active
-    if active is None or active == config.latent_dim:
-        return mask
     head = mask["high"]["Dense_0"]  # HL outputs: the duration, then the command
-    mask["high"]["Dense_0"] = {"kernel": head["kernel"].at[:, 1 + active:].set(True),
-                               "bias": head["bias"].at[1 + active:].set(True)}
-    mask["low"]["kernel"] = mask["low"]["kernel"].at[active:config.latent_dim].set(True)
+    if config.hl_hold is not None:
+        head = {"kernel": head["kernel"].at[:, 0].set(True), "bias": head["bias"].at[0].set(True)}
+    active = config.latent_active
+    if active is not None and active != config.latent_dim:
+        head = {"kernel": head["kernel"].at[:, 1 + active:].set(True),
+                "bias": head["bias"].at[1 + active:].set(True)}
+        mask["low"]["kernel"] = mask["low"]["kernel"].at[active:config.latent_dim].set(True)
+    mask["high"]["Dense_0"] = head
     return mask  # (the LL's inputs: the command first)
+
+
+def held_values(params, duration: float | None = None) -> dict:
+    """What ``held`` weights are held at: zero, but the HL's duration bias at ``duration`` (its
+    output in [-1, 1]) where the duration is held."""
+    values = jax.tree.map(jnp.zeros_like, params)
+    if duration is not None:
+        head = values["high"]["Dense_0"]
+        values["high"]["Dense_0"] = {**head, "bias": head["bias"].at[0].set(duration)}
+    return values
 
 
 def with_memory_of(params: dict, other: dict) -> dict:

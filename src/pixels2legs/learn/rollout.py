@@ -12,6 +12,9 @@ cost 1200). No per-step history is kept: memory grows with the batch, not with t
 length.
 
 - Fixed period P (1, 50, 150, 300): block = P, and every HL pass is used.
+- Held (``--hl-hold P``, an option): the variable schedule with the HL's duration output held at
+  P (``policy.held``), so the HL decides every P steps as at a fixed period P. Periods and the
+  variable schedule then share one program (``sweep --variant``), at the variable one's HL cost.
 - Variable: block = ``grid`` (50 by default). The HL's first output u in [-1, 1] gives a
   duration d = 50 + 250 (u + 1) / 2 LL steps, rounded to the nearest multiple of the grid, so
   d is one of 50, 100, ..., 300 (1.7 to 10 Hz) and the HL decides exactly when its own duration
@@ -78,6 +81,11 @@ def duration_steps(unit, grid: int):
     steps = MIN_DURATION + (jnp.clip(unit, -1.0, 1.0) + 1.0) / 2.0 * (MAX_DURATION - MIN_DURATION)
     low, high = math.ceil(MIN_DURATION / grid) * grid, (MAX_DURATION // grid) * grid
     return jnp.clip(jnp.round(steps / grid) * grid, low, high).astype(jnp.int32)
+
+
+def duration_unit(steps: int) -> float:
+    """The HL's duration output in [-1, 1] that ``duration_steps`` turns into ``steps``."""
+    return 2.0 * (steps - MIN_DURATION) / (MAX_DURATION - MIN_DURATION) - 1.0
 
 
 def ll_control(tg: pmtg.PMTGState, ll_out, dt: float):

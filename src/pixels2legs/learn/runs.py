@@ -102,7 +102,8 @@ def fresh_state(config: TrainConfig, trainer: Trainer,
     ``run_dir/hl_start.json``); with ``--init-from``, that checkpoint's policy."""
     if config.ll_from is None:
         state = trainer.initial_state(config.seed, ll_noise_scale=config.ll_noise_scale,
-                                      latent_active=config.policy.latent_active)
+                                      latent_active=config.policy.latent_active,
+                                      hl_hold=config.policy.hl_hold)
     else:
         state = transfer_state(config, trainer)
     if config.init_from is not None:  # no --hl-start then (TrainConfig refuses one)
@@ -177,7 +178,8 @@ def transfer_state(config: TrainConfig, trainer: Trainer) -> ars.ARSState:
                                  freeze_ll=not config.finetune_ll, ll_stats=stats,
                                  ll_noise_scale=config.ll_noise_scale,
                                  keep_ll_stats=config.keep_ll_stats,
-                                 latent_active=config.policy.latent_active)
+                                 latent_active=config.policy.latent_active,
+                                 hl_hold=config.policy.hl_hold)
 
 
 def with_turn_output(low: dict, source: policy.PolicyConfig, target: policy.PolicyConfig,

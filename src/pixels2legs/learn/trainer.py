@@ -77,6 +77,7 @@ class TrainConfig:
                              "anyway; add --ll-from CHECKPOINT --finetune-ll or leave it out")
         self._check_ll_noise_scale()
         self._check_hl_start()
+        self._check_hl_hold()
         optimizers.check(self.ars.optimizer)
 
     def _check_pillars(self) -> None:
@@ -140,6 +141,22 @@ class TrainConfig:
             raise ValueError(f"--hl-start {self.hl_start} fits every command dimension; leave "
                              "out --latent-active (use --latent-dim)")
 
+    def _check_hl_hold(self) -> None:
+        hold, schedule = self.policy.hl_hold, self.schedule
+        if hold is None:
+            return
+        if not schedule.variable:
+            raise ValueError(f"--hl-hold {hold} holds the variable schedule's duration; leave "
+                             f"out --hl-period {schedule.hl_period} (or --hl-hold)")
+        if rollout.duration_steps(rollout.duration_unit(hold), schedule.grid) != hold:
+            raise ValueError(f"--hl-hold {hold} must be a multiple of --hl-grid {schedule.grid} "
+                             f"from {rollout.MIN_DURATION} to {rollout.MAX_DURATION} LL steps")
+        for flag, value, default in (("--init-from", self.init_from, None),
+                                     ("--hl-start", self.hl_start, "fresh")):
+            if value != default:
+                raise ValueError(f"{flag} {value} sets the HL's duration weights; leave out "
+                                 f"--hl-hold {hold}")
+
     # the parts of a config that shape the compiled program
     PROGRAM_FIELDS = ("task", "policy", "schedule", "ars", "max_steps", "curriculum",
                       "task_frame", "pillars", "goal_distance", "goal_reward")
@@ -147,9 +164,10 @@ class TrainConfig:
     @property
     def program(self) -> tuple:
         """The parts of the config that shape the compiled program (the policy's active
-        latent dimensions do not: like the seed, they only set the starting state)."""
+        latent dimensions and held duration do not: like the seed, they only set the starting
+        state)."""
         parts = {name: getattr(self, name) for name in self.PROGRAM_FIELDS}
-        parts["policy"] = dataclasses.replace(self.policy, latent_active=None)
+        parts["policy"] = dataclasses.replace(self.policy, latent_active=None, hl_hold=None)
         return tuple(parts.values())
 
     @property
@@ -277,18 +295,21 @@ class Trainer:
     def initial_state(self, seed: int, ll_params=None, freeze_ll: bool = False,
                       ll_stats: ars.RunningStats | None = None,
                       ll_noise_scale: float = 1.0, keep_ll_stats: bool = False,
-                      latent_active: int | None = None) -> ars.ARSState:
+                      latent_active: int | None = None,
+                      hl_hold: int | None = None) -> ars.ARSState:
         """A fresh ARS state; ``ll_params`` replaces the LL (frozen with ``freeze_ll``), whose
         directions are ``ll_noise_scale`` times the HL's; ``ll_stats`` become the LL's input
         statistics, which stay fixed where the LL is frozen or with ``keep_ll_stats``. With
         ``latent_active`` (a run's ``--latent-active``) the weights of the other command
-        dimensions start and stay at zero (``policy.held``)."""
+        dimensions start and stay at zero, and with ``hl_hold`` (``--hl-hold``) the HL's
+        duration output at that many LL steps (``policy.held``)."""
         params = self.policy.init(jax.random.key(seed))
         if ll_params is not None:
             params = {**params, "low": jax.tree.map(jnp.asarray, ll_params)}
         held = self.ravel(policy.held(params, dataclasses.replace(
-            self.config.policy, latent_active=latent_active)))
-        theta = jnp.where(held, 0.0, self.ravel(params))
+            self.config.policy, latent_active=latent_active, hl_hold=hl_hold)))
+        unit = None if hl_hold is None else rollout.duration_unit(hl_hold)
+        theta = jnp.where(held, self.ravel(policy.held_values(params, unit)), self.ravel(params))
         trainable = (self.per_level(params, 1.0, 0.0 if freeze_ll else 1.0) > 0) & ~held
         scale = self.per_level(params, 1.0, ll_noise_scale)
         horizon = self.config.curriculum.first(self.config.max_steps, self.config.schedule.block)
