@@ -170,7 +170,11 @@ class Experiment:
         scratch). [] where no sweep did."""
         if any(word.startswith("--variant") for word in argv):
             return []  # a program of variants: compare_members groups by its own labels
-        wanted = [comparable(config.to_dict()) for config in sweep.member_configs(argv)]
+        try:
+            configs = sweep.member_configs(argv)
+        except ValueError:
+            return []  # the sweep itself says what is wrong, in one line
+        wanted = [comparable(config.to_dict()) for config in configs]
         for sweep_file in sorted(self.work.parent.glob(f"*/*/{sweep.SWEEP_FILE}")):
             sweep_dir = sweep_file.parent
             if not self.same_cap(sweep_dir):

@@ -18,7 +18,8 @@ STEPS, HOLD = 300, 150  # a tiny cliff episode: two decisions at the period held
 
 @pytest.mark.parametrize("grid", [10, 25, 50])
 def test_each_held_duration_on_the_grid_is_the_duration_the_schedule_gives(grid):
-    for steps in range(rollout.MIN_DURATION, rollout.MAX_DURATION + 1, grid):
+    assert rollout.durations(grid)[0] == 50 and rollout.durations(grid)[-1] == 300
+    for steps in rollout.durations(grid):
         unit = rollout.duration_unit(steps)
         assert -1.0 <= unit <= 1.0
         assert int(rollout.duration_steps(jnp.float32(unit), grid)) == steps

@@ -79,8 +79,13 @@ def parse_period(text: str) -> str | int:
 def duration_steps(unit, grid: int):
     """The HL's duration output in [-1, 1] as LL steps on the grid, in [50, 300]."""
     steps = MIN_DURATION + (jnp.clip(unit, -1.0, 1.0) + 1.0) / 2.0 * (MAX_DURATION - MIN_DURATION)
-    low, high = math.ceil(MIN_DURATION / grid) * grid, (MAX_DURATION // grid) * grid
-    return jnp.clip(jnp.round(steps / grid) * grid, low, high).astype(jnp.int32)
+    every = durations(grid)
+    return jnp.clip(jnp.round(steps / grid) * grid, every[0], every[-1]).astype(jnp.int32)
+
+
+def durations(grid: int) -> range:
+    """The durations in LL steps that ``duration_steps`` gives on ``grid``."""
+    return range(math.ceil(MIN_DURATION / grid) * grid, (MAX_DURATION // grid) * grid + 1, grid)
 
 
 def duration_unit(steps: int) -> float:

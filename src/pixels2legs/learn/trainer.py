@@ -148,9 +148,10 @@ class TrainConfig:
         if not schedule.variable:
             raise ValueError(f"--hl-hold {hold} holds the variable schedule's duration; leave "
                              f"out --hl-period {schedule.hl_period} (or --hl-hold)")
-        if rollout.duration_steps(rollout.duration_unit(hold), schedule.grid) != hold:
+        every = rollout.durations(schedule.grid)
+        if hold not in every:
             raise ValueError(f"--hl-hold {hold} must be a multiple of --hl-grid {schedule.grid} "
-                             f"from {rollout.MIN_DURATION} to {rollout.MAX_DURATION} LL steps")
+                             f"from {every[0]} to {every[-1]} LL steps")
         for flag, value, default in (("--init-from", self.init_from, None),
                                      ("--hl-start", self.hl_start, "fresh")):
             if value != default:
