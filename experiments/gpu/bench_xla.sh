@@ -1,4 +1,5 @@
-# iteration time with XLA command buffers over the loops against plain XLA, one call, one card
+# iteration time under XLA option sets (SETS, default: command buffers over the loops against
+# plain XLA; e.g. SETS="xla no-autotune"), one call, one card
 source experiments/gpu/common.sh
 bench_part ${BENCH_S:-230} bench train --train-task cliff --directions ${DIRS:-1024 64} \
-  --train-max-steps 1000 --train-iterations 2 --xla xla loop-graphs-all --no-bare-physics
+  --train-max-steps 1000 --train-iterations 2 --xla ${SETS:-xla loop-graphs-all} --no-bare-physics
