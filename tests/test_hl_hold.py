@@ -1,6 +1,7 @@
 """The held HL duration (``PolicyConfig.hl_hold``, ``--hl-hold P``): a fixed HL period P as the
 variable schedule's program, the duration output held where it gives P. It must run the
-episodes that ``--hl-period P`` runs, and start and stay held through training."""
+episodes that ``--hl-period P`` runs, and a run must start with it held and untrainable (ARS
+then leaves it where it is, as it leaves ``--latent-active``'s held weights)."""
 
 import jax
 import jax.numpy as jnp
@@ -25,7 +26,7 @@ def test_each_held_duration_on_the_grid_is_the_duration_the_schedule_gives(grid)
         assert int(rollout.duration_steps(jnp.float32(unit), grid)) == steps
 
 
-def held_params(pol: policy.Policy, hold: int | None) -> dict:
+def held_params(pol: policy.Policy, hold: int) -> dict:
     """A fresh policy whose LL follows its command (so that the HL's decisions move the
     return), with the duration output held at ``hold`` as a run's start holds it."""
     params = pol.init(jax.random.key(0))
