@@ -133,15 +133,15 @@ class Experiment:
             return members_of(out)
         argv = ["--seeds", *seeds, *self.config, *options, "--eval-episodes",
                 EVAL_EPISODES[self.profile], "--out", str(out), "--quiet"]
-        shared = [] if (out / sweep.SWEEP_FILE).exists() else self.shared_members(argv)
-        if shared:
-            return shared
         if (out / sweep.SWEEP_FILE).exists():  # begun in an earlier call
             self.commands.append(earlier_command(out))
             argv = ["--resume", str(out), "--quiet"]
             if not self.profile:  # on to this call's iterations, past any earlier scoring
                 argv += ["--iterations", str(self.args.iterations)]
         else:
+            shared = self.shared_members(argv)
+            if shared:
+                return shared
             out.mkdir(parents=True, exist_ok=True)
             # the whole run's cap: each call's --minutes below is what is left of it
             capped = argv if self.profile else [*argv, "--minutes", f"{self.args.minutes:g}"]
@@ -177,7 +177,7 @@ class Experiment:
         wanted = [comparable(config.to_dict()) for config in configs]
         for sweep_file in sorted(self.work.parent.glob(f"*/*/{sweep.SWEEP_FILE}")):
             sweep_dir = sweep_file.parent
-            if not self.same_cap(sweep_dir):
+            if not self.shareable(sweep_dir):
                 continue
             found = {comparable(json.loads((d / "config.json").read_text())): d
                      for d in members_of(sweep_dir) if (d / "config.json").exists()}
@@ -188,7 +188,7 @@ class Experiment:
                 return runs
         return []
 
-    def same_cap(self, sweep_dir: Path) -> bool:
+    def shareable(self, sweep_dir: Path) -> bool:
         """Whether ``sweep_dir`` is a finished sweep, scored on as many worlds as this study's,
         whose command capped it as this call caps its own (a profile's: its iterations)."""
         record = json.loads((sweep_dir / sweep.SWEEP_FILE).read_text())
