@@ -375,6 +375,16 @@ def from_repo(path: Path | str) -> str:
     return str(resolved.relative_to(REPO)) if resolved.is_relative_to(REPO) else str(resolved)
 
 
+def init_source(run_dir: Path) -> tuple[str, Path, int | None] | None:
+    """What ``run_dir`` began ``--init-from``: the path as its config gives it, that run's
+    directory and the iteration (None for its latest). None for a fresh start, or one from a
+    shipped policy."""
+    source = checkpoints.load_config_dict(run_dir).get("init_from")
+    if not source or pretrained.is_shipped(source):
+        return None
+    return (source, *checkpoints.run_dir_of(source))
+
+
 def cap_of(sweep_dir: Path) -> tuple[float, int] | None:
     """The minutes and iterations that the command in ``sweep_dir``'s ``command.txt`` capped it
     at (None without one, or without both)."""

@@ -22,7 +22,7 @@ import json
 import sys
 from pathlib import Path
 
-from common import COMMAND_FILE, THRESHOLDS, machine
+from common import COMMAND_FILE, THRESHOLDS, init_source, machine
 
 from pixels2legs.learn import checkpoints, compile_cache, pretrained, progress, runs
 from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
@@ -43,16 +43,17 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
     hl_start = run_dir / runs.HL_START_FILE
     if hl_start.is_file():  # --hl-start free-space: the clone's seconds are not an iteration's
         record["hl_start"] = json.loads(hl_start.read_text())
-    source = checkpoints.load_config_dict(run_dir).get("init_from")
-    if source and not pretrained.is_shipped(source):
-        record.update(began_from(run_dir, source, record))
+    began = init_source(run_dir)
+    if began is not None:
+        record.update(began_from(run_dir, began, record))
     return record
 
 
-def began_from(run_dir: Path, source: str, record: dict) -> dict:
-    """A run begun ``--init-from`` another run's checkpoint: that run's training record, and the
-    iterations and minutes of the whole chain (each stage on its own card)."""
-    source_dir, iteration = checkpoints.run_dir_of(source)
+def began_from(run_dir: Path, began: tuple[str, Path, int | None], record: dict) -> dict:
+    """A run begun ``--init-from`` another run's checkpoint (``init_source``): that run's
+    training record, and the iterations and minutes of the whole chain (each stage on its own
+    card)."""
+    source, source_dir, iteration = began
     if not source_dir.is_dir():
         raise checkpoints.CheckpointError(
             f"{run_dir} began --init-from {source}, which is not here; ship from the folder "

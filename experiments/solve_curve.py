@@ -23,9 +23,9 @@ import argparse
 import json
 from pathlib import Path
 
-from common import REPO, THRESHOLDS, plt
+from common import REPO, THRESHOLDS, init_source, plt
 
-from pixels2legs.learn import checkpoints, figures, pretrained, progress
+from pixels2legs.learn import checkpoints, figures, progress
 
 
 # the training column (progress.csv) drawn against each threshold's key, and its name
@@ -36,8 +36,16 @@ TRAINING_CURVES = {"mean_return": ("mean_return", "mean return"),
 def minutes_by_iteration(run_dir: Path) -> dict[int, float]:
     """Training minutes (the iterations' own seconds, summed) at the end of each iteration; 0
     at iteration 0, the policy the run started from."""
-    seconds, iterations = figures.curve(run_dir, x="seconds", y="iteration")
-    return {0: 0.0, **{int(i): float(s) / 60.0 for i, s in zip(iterations, seconds)}}
+    return minutes_of(progress.read_rows(run_dir / progress.CSV_FILE))
+
+
+def minutes_of(rows: list[dict]) -> dict[int, float]:
+    """``minutes_by_iteration`` of ``progress.csv``'s rows (those of iterations 1 to N)."""
+    minutes, total = {0: 0.0}, 0.0
+    for row in rows:
+        total += float(row["seconds"]) / 60.0
+        minutes[int(row["iteration"])] = total
+    return minutes
 
 
 def evaluation_point(path: Path, key: str) -> tuple[int, float, int]:
@@ -83,10 +91,10 @@ def chain_stages(run_dir: Path, last: int | None = None) -> list[tuple[Path, int
     runs it began ``--init-from``, each up to the checkpoint the next began from."""
     if last is None:
         last = int(progress.read_rows(run_dir / progress.CSV_FILE)[-1]["iteration"])
-    source = checkpoints.load_config_dict(run_dir).get("init_from")
-    if not source or pretrained.is_shipped(source):
+    began = init_source(run_dir)
+    if began is None:
         return [(run_dir, last)]
-    source_dir, iteration = checkpoints.run_dir_of(source)
+    source, source_dir, iteration = began
     if not source_dir.is_dir():
         source_dir = REPO / source_dir
     if iteration is None:
@@ -142,11 +150,11 @@ def draw_chain(run_dir: Path, task: str, out: Path) -> None:
     _, axis = plt.subplots(figsize=(10, 5), constrained_layout=True)
     offset, labelled = 0.0, set()
     for k, (stage, last) in enumerate(chain_stages(run_dir)):
-        minutes = {i: m for i, m in minutes_by_iteration(stage).items() if i <= last}
-        rows = {int(r["iteration"]): float(r[column])
-                for r in progress.read_rows(stage / progress.CSV_FILE)
-                if int(r["iteration"]) <= last}
-        axis.plot([offset + minutes[i] for i in rows], list(rows.values()), color="tab:blue",
+        rows = [r for r in progress.read_rows(stage / progress.CSV_FILE)
+                if int(r["iteration"]) <= last]
+        minutes = minutes_of(rows)
+        axis.plot([offset + minutes[int(r["iteration"])] for r in rows],
+                  [float(r[column]) for r in rows], color="tab:blue",
                   label=None if k else f"population's {name} (training)")
         axis.axvline(offset, color="tab:gray", ls=":", lw=0.8)
         axis.annotate(run_name(stage), (offset, 1.0), xycoords=("data", "axes fraction"),
