@@ -9,7 +9,7 @@ fastest straight walk (``straight_speed`` over the whole 2 s, the start from sta
 (``hl_rule.Rule``, calibrated on that LL) drives it with a strong turn towards the goal in the
 goal-finding arena without pillars, and with the usual rule among the pillars. Without pillars
 nothing but the LL's speed, turning and balance stops it: its success there bounds what any HL
-can reach with that LL.
+can reach with that LL. ``--episodes 0`` measures the grid alone, of any task's checkpoint.
 ``--scales`` asks whether the LL turns faster when its weights on the command grow (as a larger
 command would make it); ``--gains`` and ``--goal-gains`` run the rule among the pillars at each
 pair of its turn towards free space and towards the goal.
@@ -69,7 +69,8 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("checkpoint", nargs="?", default="maze",
                         help="a maze or goal checkpoint, or a shipped policy (default: maze)")
-    parser.add_argument("--episodes", type=int, default=32)
+    parser.add_argument("--episodes", type=int, default=32,
+                        help="episodes of each rule setting; 0: the LL's grid alone")
     parser.add_argument("--goal-gain", type=float, default=3.0,
                         help="the rule's turn towards the goal without pillars")
     parser.add_argument("--scales", type=float, nargs="+", default=[1.0],
@@ -79,10 +80,13 @@ def main(argv=None) -> None:
     parser.add_argument("--goal-gains", type=float, nargs="+", default=[1.0],
                         help="among the pillars: the rule's turn towards the goal")
     args = parser.parse_args(argv)
-    evaluation = Evaluation(args.checkpoint).on("goal", pillars=PILLARS)
+    evaluation = Evaluation(args.checkpoint)
     for scale in args.scales:
         print(json.dumps({"checkpoint": args.checkpoint, **grid_summary(evaluation, scale)}),
               flush=True)
+    if args.episodes == 0:
+        return
+    evaluation = evaluation.on("goal", pillars=PILLARS)
     rule = hl_rule.calibrate(evaluation.trainer.hierarchy, evaluation.params,
                              evaluation.normalizer)
     settings = [(0, 0.0, args.goal_gain)] + [(PILLARS, gain, goal_gain) for gain in args.gains

@@ -970,3 +970,18 @@ def test_gpu_hl_periods_are_held_variants_of_one_program_and_period_1_a_sweep_be
     asked.clear()
     hl_period.one_program(experiment, ["1"], "goal-1", "t")  # no held period: a sweep alone
     assert asked == {"goal-HL-period-1": ["--task", "goal", "--hl-period", "1"]}
+
+
+def test_goal_bound_with_no_episodes_measures_the_lls_grid_of_any_task_and_drives_nothing(
+        monkeypatch, capsys):
+    class Cliff:  # a checkpoint of another task: `on("goal")` would refuse it
+        def on(self, *args, **kwargs):
+            raise AssertionError("the grid alone needs no goal arena")
+
+    monkeypatch.setattr(goal_bound, "Evaluation", lambda checkpoint: Cliff())
+    monkeypatch.setattr(goal_bound, "grid_summary",
+                        lambda evaluation, scale: {"command_scale": scale, "upright": 121})
+    goal_bound.main(["run/checkpoints/232", "--episodes", "0", "--scales", "1", "2"])
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [line["command_scale"] for line in lines] == [1.0, 2.0]
+    assert lines[0]["checkpoint"] == "run/checkpoints/232"
