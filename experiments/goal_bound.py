@@ -80,6 +80,8 @@ def main(argv=None) -> None:
     parser.add_argument("--goal-gains", type=float, nargs="+", default=[1.0],
                         help="among the pillars: the rule's turn towards the goal")
     args = parser.parse_args(argv)
+    if args.episodes < 0:
+        parser.error(f"--episodes {args.episodes} must be 0 (the grid alone) or more")
     evaluation = Evaluation(args.checkpoint)
     for scale in args.scales:
         print(json.dumps({"checkpoint": args.checkpoint, **grid_summary(evaluation, scale)}),

@@ -985,3 +985,6 @@ def test_goal_bound_with_no_episodes_measures_the_lls_grid_of_any_task_and_drive
     lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert [line["command_scale"] for line in lines] == [1.0, 2.0]
     assert lines[0]["checkpoint"] == "run/checkpoints/232"
+    with pytest.raises(SystemExit):
+        goal_bound.main(["run", "--episodes", "-1"])
+    assert "must be 0 (the grid alone) or more" in capsys.readouterr().err
