@@ -24,8 +24,8 @@ SETS: dict[str, dict[str, str | int | bool]] = {
     "loop-graphs": {"xla_gpu_enable_command_buffer": f"{_BASE_COMMANDS},WHILE,CONDITIONAL"},
     "loop-graphs-all": {"xla_gpu_enable_command_buffer": f"{_BASE_COMMANDS},WHILE,CONDITIONAL",
                         "xla_gpu_graph_min_graph_size": 1},
-    # no autotuning: a program's first call, which autotunes with the warning "Delay kernel
-    # timed out", ran 15% to 17% slower than its later calls (docs/benchmarks.md, 2026-12-24)
+    # no autotuning: calls that compiled afresh, autotuning with the warning "Delay kernel timed
+    # out", ran 15% to 17% slower than calls compiled from the cache (docs/benchmarks.md, H100)
     "no-autotune": {"xla_gpu_autotune_level": 0},
 }
 DEFAULT = "xla"
