@@ -1,5 +1,6 @@
 """The big HL (32x32 depth image, more than 1e5 parameters) against the standard one on maze
-traversal and goal finding, three seeds each.
+traversal and goal finding (the paper's tasks; ``--tasks cliff`` adds the task whose HRL learns
+in the figures' 15 minutes), three seeds each.
 
     python experiments/big_cnn.py [--tasks maze goal] [--minutes 15] [--small | --cpu]
 """
@@ -14,7 +15,8 @@ KINDS = ("hrl", "hrl-big")
 
 def main() -> None:
     p = parser(__doc__, cpu_study=True)
-    p.add_argument("--tasks", nargs="+", default=["maze", "goal"], choices=["maze", "goal"])
+    p.add_argument("--tasks", nargs="+", default=["maze", "goal"],
+                   choices=["maze", "goal", "cliff"])
     args = p.parse_args()
     exp = Experiment("big_cnn", args)
     results = {task: exp.compare(task, {kind: ["--task", task, "--policy", kind]

@@ -72,6 +72,8 @@ def test_a_subset_of_hl_periods_gets_its_own_figure():
     assert hl_period.chosen(["variable", "50", "150", "300"], "cpu")[1] == "goal"
     assert hl_period.chosen(["variable", "1"], "cpu") == (["1", "variable"], "goal-1-variable")
     assert hl_period.chosen(["50", "150", "300", "variable"], "")[1] == "goal-50-150-300-variable"
+    assert hl_period.chosen(None, "", "cliff") == (list(hl_period.PERIODS), "cliff")
+    assert hl_period.chosen(["1", "variable"], "", "cliff")[1] == "cliff-1-variable"
 
 
 def test_commands_are_named_from_the_repo_root(experiment, tmp_path):
@@ -970,6 +972,10 @@ def test_gpu_hl_periods_are_held_variants_of_one_program_and_period_1_a_sweep_be
     asked.clear()
     hl_period.one_program(experiment, ["1"], "goal-1", "t")  # no held period: a sweep alone
     assert asked == {"goal-HL-period-1": ["--task", "goal", "--hl-period", "1"]}
+    asked.clear()
+    hl_period.one_program(experiment, ["1", "300"], "cliff-1-300", "t", task="cliff")
+    assert asked == {"cliff-1-300": ["--task", "cliff", "--variant=HL period 300=--hl-hold 300"],
+                     "cliff-HL-period-1": ["--task", "cliff", "--hl-period", "1"]}
 
 
 def test_goal_bound_with_no_episodes_measures_the_lls_grid_of_any_task_and_drives_nothing(

@@ -5,7 +5,8 @@
 # resumes it from experiments/work/ (carry experiments/work). The results folders
 # (experiments/results/<figure>/, what is finished so far) come back as results.tgz.
 # env: FIGURE or FIGURES (e.g. "ll_transfer hrl_vs_flat": a later one begins in the minutes an
-# earlier one leaves), MINUTES, ARGS (more flags for every script, e.g. "--tasks cliff"), FROM
+# earlier one leaves), MINUTES, ARGS (more flags for every script, e.g. "--tasks cliff"),
+# ARGS_<figure> (more flags for that script alone, e.g. ARGS_hl_period="--task cliff"), FROM
 # (FIGURE's sweeps kept elsewhere). Sweeps kept in the repository by `experiments/keep_run.py
 # experiments/work/F experiments/results/F/kept` are copied to experiments/work/F where a new
 # checkout lacks it: the figure resumes, and a later figure can share its settings.
@@ -27,7 +28,8 @@ source experiments/gpu/common.sh
 for figure in $FIGURES; do
   left=$(python3 -c "print(f'{${MINUTES:-6.5} - ($(date +%s) - $began) / 60:.2f}')")
   echo "$figure: $left minutes of this call left"
-  python3 "experiments/$figure.py" --stop-after "$left" $ARGS 2>&1 | quiet \
+  own="ARGS_$figure"
+  python3 "experiments/$figure.py" --stop-after "$left" $ARGS ${!own} 2>&1 | quiet \
     | tee "$OUT/$figure.log" | tail -20
   [ "${PIPESTATUS[0]}" = 0 ] || { echo "$figure failed: the call ends"; break; }
   ! grep -q "minutes are up during" "$OUT/$figure.log" || break  # unfinished: the call ends
