@@ -1,5 +1,6 @@
-"""The GPU call scripts' argument handling (``experiments/gpu/*.sh``), run by bash in a scratch
-folder where ``common.sh`` and the figure scripts are stubs that echo what they were given."""
+"""The GPU call scripts (``experiments/gpu/*.sh``): their arguments and the unpacking of a
+call's files, run by bash in a scratch folder where ``common.sh`` and the figure scripts are
+stubs that echo what they were given."""
 
 import ast
 import shutil
@@ -21,8 +22,8 @@ def scratch(tmp_path: Path, script: str, common: str) -> Path:
     return tmp_path
 
 
-def run(root: Path, script: str, **env: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", f"experiments/gpu/{script}"], cwd=root, text=True,
+def run(root: Path, script: str, *args: str, **env: str) -> subprocess.CompletedProcess:
+    return subprocess.run(["bash", f"experiments/gpu/{script}", *args], cwd=root, text=True,
                           capture_output=True, env={"PATH": "/usr/bin:/bin", **env})
 
 
@@ -56,3 +57,30 @@ def test_figure_gives_each_script_its_own_args_and_every_script_the_shared_ones(
     given = [ast.literal_eval(argv) for _, argv in said]
     assert [argv[0] for argv in given] == ["--stop-after"] * 2
     assert given[0][2:] == ["--shared"] and given[1][2:] == ["--shared", "--task", "cliff"]
+
+
+def test_unpack_untars_a_calls_files_and_keeps_each_figure_with_its_latest_checkpoint(tmp_path):
+    root = scratch(tmp_path, "unpack.sh", "")
+    shutil.copy(GPU.parent / "keep_run.py", root / "experiments" / "keep_run.py")
+    (root / "experiments" / "fig.py").write_text("")
+    sent = tmp_path / "sent"
+    for folder in ("runs/r1", "fig/seed0/checkpoints/3", "fig/seed0/checkpoints/5", "empty"):
+        (sent / "work" / folder).mkdir(parents=True)
+    (sent / "work" / "fig" / "seed0" / "config.json").write_text("{}")
+    (sent / "results" / "fig").mkdir(parents=True)
+    (sent / "results" / "fig" / "meta.json").write_text("{}")
+    at = tmp_path / "files_at"
+    at.mkdir()
+    subprocess.run(["tar", "czf", at / "runs.tgz", "-C", sent / "work", "runs", "fig", "empty"],
+                   check=True)
+    subprocess.run(["tar", "czf", at / "results.tgz", "-C", sent / "results", "fig"], check=True)
+    python = str(Path(sys.executable).parent)
+    done = run(root, "unpack.sh", str(at), PATH=f"{python}:/usr/bin:/bin")
+    assert done.returncode == 0, done.stderr
+    assert (root / "experiments" / "work" / "runs" / "r1").is_dir()
+    assert (root / "experiments" / "results" / "fig" / "meta.json").is_file()
+    kept = root / "experiments" / "results" / "fig" / "kept" / "seed0"
+    assert sorted(p.name for p in (kept / "checkpoints").iterdir()) == ["5"]
+    assert not (root / "experiments" / "results" / "empty").exists()
+    missing = run(root, "unpack.sh", str(tmp_path / "nowhere"))
+    assert missing.returncode == 2 and "is not a folder" in missing.stdout
