@@ -1,6 +1,6 @@
 """The big HL (32x32 depth image, more than 1e5 parameters) against the standard one on maze
-traversal and goal finding (the paper's tasks; ``--tasks cliff`` adds the task whose HRL learns
-in the figures' 15 minutes), three seeds each.
+traversal and goal finding (the paper's tasks; ``--tasks cliff`` trains instead on the task
+whose HRL learns in the figures' 15 minutes), three seeds each.
 
     python experiments/big_cnn.py [--tasks maze goal] [--minutes 15] [--small | --cpu]
 """
