@@ -22,10 +22,16 @@ def main() -> None:
     results = {task: exp.compare(task, {kind: ["--task", task, "--policy", kind]
                                         for kind in KINDS}, f"{task}: standard and big HL")
                for task in args.tasks}
-    parameters = {kind: policy.parameter_counts(policy.PolicyConfig(kind=kind),
-                                                tasks.make("maze").task_obs_dim)
-                  for kind in KINDS}
-    exp.finish_entries(results, parameters=parameters)
+    exp.finish_entries(results, parameters=parameter_counts(args.tasks))
+
+
+def parameter_counts(task_names: list[str]) -> dict:
+    """Each kind's parameters on each task: the HL's input holds the task's own observation
+    (the maze's and goal's 4 numbers; the cliff has none)."""
+    return {task: {kind: policy.parameter_counts(policy.PolicyConfig(kind=kind),
+                                                 tasks.make(task).task_obs_dim)
+                   for kind in KINDS}
+            for task in task_names}
 
 
 if __name__ == "__main__":

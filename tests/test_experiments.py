@@ -22,6 +22,7 @@ EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 sys.path[:0] = [str(EXPERIMENTS), str(EXPERIMENTS / "gpu")]
 import ars_signal  # noqa: E402
 import best_member  # noqa: E402
+import big_cnn  # noqa: E402
 import climb  # noqa: E402
 import common  # noqa: E402
 import goal_bearing  # noqa: E402
@@ -74,6 +75,15 @@ def test_a_subset_of_hl_periods_gets_its_own_figure():
     assert hl_period.chosen(["50", "150", "300", "variable"], "")[1] == "goal-50-150-300-variable"
     assert hl_period.chosen(None, "", "cliff") == (list(hl_period.PERIODS), "cliff")
     assert hl_period.chosen(["1", "variable"], "", "cliff")[1] == "cliff-1-variable"
+
+
+def test_the_big_hls_parameters_are_counted_on_each_task_it_trains():
+    counts = big_cnn.parameter_counts(["cliff", "maze"])
+    assert set(counts) == {"cliff", "maze"} and set(counts["cliff"]) == set(big_cnn.KINDS)
+    assert counts["cliff"]["hrl-big"]["total"] > 1e5 > counts["cliff"]["hrl"]["total"]
+    for kind in big_cnn.KINDS:  # the maze's 4 task numbers feed the HL's first layer
+        assert counts["maze"][kind]["high"] > counts["cliff"][kind]["high"]
+        assert counts["maze"][kind]["low"] == counts["cliff"][kind]["low"]
 
 
 def test_commands_are_named_from_the_repo_root(experiment, tmp_path):
