@@ -361,7 +361,7 @@ def earlier_command(sweep_dir: Path) -> str:
 
 def machine() -> dict:
     """The card, the date and the library versions of this call (a sweep trained in an earlier
-    call has its own in its members' ``summary.json``)."""
+    call has its own in its members' ``summary.json``; ``summary`` names its cards)."""
     return {"card": jax.devices()[0].device_kind, "date": datetime.date.today().isoformat(),
             "versions": progress.library_versions()}
 
@@ -458,12 +458,22 @@ def slug(label: str) -> str:
 
 
 def summary(run_dirs: list[Path]) -> dict:
-    """The seeds' evaluation return (mean and each) and success rate, and their iterations."""
+    """The seeds' evaluation return (mean and each) and success rate, their iterations and the
+    cards that trained them."""
     rows = evaluations(run_dirs)
     return {"eval_return": mean_of(rows, "mean_return"),
             "eval_return_per_seed": [float(r["mean_return"]) for r in rows],
             "success_rate": mean_of(rows, "success_rate"),
-            "iterations": [int(r["iterations"]) for r in rows]}
+            "iterations": [int(r["iterations"]) for r in rows],
+            "trained_on": trained_on(run_dirs)}
+
+
+def trained_on(run_dirs: list[Path]) -> list[str]:
+    """The cards that trained these runs, as each run's ``summary.json`` names the card of its
+    latest call (a figure's meta.json gives the card of the call that wrote it, which may only
+    have drawn sweeps that earlier calls trained on other cards)."""
+    summaries = (progress.read_summary(d) for d in run_dirs)
+    return sorted({s.get("device", "unknown") for s in summaries if s})
 
 
 def evaluations(run_dirs: list[Path]) -> list[dict]:

@@ -32,8 +32,7 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
     """How the run was trained: command, card, versions, iterations and minutes."""
     rows = [r for r in progress.read_rows(run_dir / progress.CSV_FILE)
             if int(r["iteration"]) <= iteration]
-    summary_path = run_dir / progress.SUMMARY_FILE
-    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
+    summary = progress.read_summary(run_dir)
     own = run_dir / COMMAND_FILE
     default = (own.read_text().strip() if own.is_file() else
                f"python -m pixels2legs.train --config {run_dir / checkpoints.CONFIG_FILE}")

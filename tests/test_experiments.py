@@ -935,6 +935,17 @@ def test_a_setting_that_another_figures_sweep_trained_alike_is_taken_from_it(mak
     assert not (experiment.work / "maze-hrl").exists()
 
 
+def test_a_settings_summary_names_the_cards_that_trained_its_seeds(make_experiment):
+    experiment = make_experiment(cpu=False)
+    sweep_dir = shared_sweep(experiment)
+    runs = sorted((sweep_dir / common.members.MEMBERS_DIR).glob("seed*-scratch"))
+    for run, card in zip(runs, ["NVIDIA H100 80GB HBM3", "NVIDIA H200", "NVIDIA H100 80GB HBM3"]):
+        (run / common.progress.SUMMARY_FILE).write_text(json.dumps({"device": card}))
+    assert common.summary(runs)["trained_on"] == ["NVIDIA H100 80GB HBM3", "NVIDIA H200"]
+    (runs[1] / common.progress.SUMMARY_FILE).unlink()  # a run killed before its first summary
+    assert common.summary(runs)["trained_on"] == ["NVIDIA H100 80GB HBM3"]
+
+
 @pytest.mark.parametrize("change", ["another cap", "another task", "not scored"])
 def test_a_sweep_that_trained_otherwise_or_is_unfinished_is_not_shared(make_experiment,
                                                                        monkeypatch, change):

@@ -134,6 +134,13 @@ def peak_device_bytes() -> int | None:
     return None if not stats else stats.get("peak_bytes_in_use")
 
 
+def read_summary(run_dir: Path) -> dict:
+    """The run's ``summary.json`` (its latest call's card, speed and versions); {} before its
+    first call ends."""
+    path = Path(run_dir) / SUMMARY_FILE
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
 def read_rows(path: Path) -> list[dict]:
     if not path.exists():
         return []
