@@ -469,11 +469,11 @@ def summary(run_dirs: list[Path]) -> dict:
 
 
 def trained_on(run_dirs: list[Path]) -> list[str]:
-    """The cards that trained these runs, as each run's ``summary.json`` names the card of its
-    latest call (a figure's meta.json gives the card of the call that wrote it, which may only
-    have drawn sweeps that earlier calls trained on other cards)."""
-    summaries = (progress.read_summary(d) for d in run_dirs)
-    return sorted({s.get("device", "unknown") for s in summaries if s})
+    """The cards that trained these runs, as their ``summary.json`` files name them (a figure's
+    meta.json gives the card of the call that wrote it, which may only have drawn sweeps that
+    earlier calls trained on other cards)."""
+    summaries = [progress.read_summary(d) for d in run_dirs]
+    return sorted({card for s in summaries for card in progress.cards_of(s)})
 
 
 def evaluations(run_dirs: list[Path]) -> list[dict]:

@@ -944,6 +944,9 @@ def test_a_settings_summary_names_the_cards_that_trained_its_seeds(make_experime
     assert common.summary(runs)["trained_on"] == ["NVIDIA H100 80GB HBM3", "NVIDIA H200"]
     (runs[1] / common.progress.SUMMARY_FILE).unlink()  # a run killed before its first summary
     assert common.summary(runs)["trained_on"] == ["NVIDIA H100 80GB HBM3"]
+    both = {"device": "NVIDIA H100 80GB HBM3", "devices": ["NVIDIA H200", "NVIDIA H100 80GB HBM3"]}
+    (runs[2] / common.progress.SUMMARY_FILE).write_text(json.dumps(both))  # resumed on an H100
+    assert common.summary(runs)["trained_on"] == ["NVIDIA H100 80GB HBM3", "NVIDIA H200"]
 
 
 @pytest.mark.parametrize("change", ["another cap", "another task", "not scored"])

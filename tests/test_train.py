@@ -47,6 +47,7 @@ def test_a_cli_run_writes_config_logs_and_checkpoints(runs, task):
     assert (run_dir / progress.PLOT_FILE).stat().st_size > 1000
     summary = json.loads((run_dir / progress.SUMMARY_FILE).read_text())
     assert summary["compile_s"] > 0 and summary["env_steps_total"] > 0
+    assert summary["devices"] == [summary["device"]]
     assert summary["versions"]["mujoco-mjx"] == importlib.metadata.version("mujoco-mjx")
     assert not np.array_equal(flat(params_of(run_dir, 0)), flat(params_of(run_dir, 2)))
 
@@ -134,9 +135,13 @@ def test_an_evaluation_moves_a_maze_policy_into_an_open_arena_and_back(runs):
 
 def test_resume_ends_where_an_uninterrupted_run_ends(runs, tmp_path, monkeypatch):
     split = train_cli(tmp_path / "split", "--task", "cliff", "--iterations", "1")
+    first = json.loads((split / progress.SUMMARY_FILE).read_text())
+    del first["devices"]  # its first call on a GPU, summed up as before every call's card was kept
+    (split / progress.SUMMARY_FILE).write_text(json.dumps({**first, "device": "NVIDIA H200"}))
     train.main(["--resume", str(split), "--iterations", "2"])
     summary = json.loads((split / progress.SUMMARY_FILE).read_text())
     assert (summary["iterations_this_run"], summary["iterations_total"]) == (1, 2)
+    assert summary["devices"] == ["NVIDIA H200", summary["device"]]
     assert flat(params_of(split)).tobytes() == flat(params_of(runs["cliff"])).tobytes()
     killed = tmp_path / "killed"  # killed after logging iteration 2, before its checkpoint
     shutil.copytree(runs["cliff"], killed)

@@ -40,6 +40,7 @@ class ProgressLog:
         from tensorboardX import SummaryWriter
 
         self.run_dir, self.envs, self.writes = run_dir, envs, hosts.primary()
+        self.start = start
         self.path = run_dir / CSV_FILE
         self.rows = [r for r in read_rows(self.path) if int(r["iteration"]) <= start]
         if self.writes:
@@ -105,12 +106,15 @@ class ProgressLog:
             return  # a resume at its target trained nothing: keep the run's summary
         if self.rows:
             plot(self.rows, self.run_dir / PLOT_FILE)
+        device = str(jax.devices()[0].device_kind)
+        earlier = cards_of(read_summary(self.run_dir)) if self.start else []
         summary = {"compile_s": compile_s, "iterations_this_run": self.run_iterations,
                    "iterations_total": len(self.rows),
                    "env_steps_total": self.env_steps,
                    "steps_per_s_this_run": self.run_steps / max(self.run_seconds, 1e-9),
                    "wall_s_this_run": time.perf_counter() - self.started,
-                   "envs_per_iteration": self.envs, "device": str(jax.devices()[0].device_kind),
+                   "envs_per_iteration": self.envs, "device": device,
+                   "devices": earlier if device in earlier else [*earlier, device],
                    "peak_device_bytes": peak_device_bytes(), "versions": library_versions()}
         (self.run_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
 
@@ -135,10 +139,17 @@ def peak_device_bytes() -> int | None:
 
 
 def read_summary(run_dir: Path) -> dict:
-    """The run's ``summary.json`` (its latest call's card, speed and versions); {} before its
-    first call ends."""
+    """The run's ``summary.json`` (its latest call's card, speed and versions, and every call's
+    card); {} before its first call ends."""
     path = Path(run_dir) / SUMMARY_FILE
     return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def cards_of(summary: dict) -> list[str]:
+    """The cards that trained a run, in the order its calls first used them, as its
+    ``summary.json`` names them (one written before ``devices`` was kept names its latest call's
+    alone)."""
+    return summary.get("devices") or ([summary["device"]] if "device" in summary else [])
 
 
 def read_rows(path: Path) -> list[dict]:
