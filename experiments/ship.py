@@ -29,7 +29,8 @@ from pixels2legs.learn.evaluation import EVALUATION_SEED, Evaluation, summarize
 
 
 def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
-    """How the run was trained: command, card, versions, iterations and minutes."""
+    """How the run was trained: command, card (its latest call's) and cards (every call's),
+    versions, iterations and minutes."""
     rows = [r for r in progress.read_rows(run_dir / progress.CSV_FILE)
             if int(r["iteration"]) <= iteration]
     summary = progress.read_summary(run_dir)
@@ -37,7 +38,8 @@ def training_record(run_dir: Path, iteration: int, command: str | None) -> dict:
     default = (own.read_text().strip() if own.is_file() else
                f"python -m pixels2legs.train --config {run_dir / checkpoints.CONFIG_FILE}")
     record = {"command": command or default, "card": summary.get("device"),
-              "versions": summary.get("versions"), "iterations": iteration,
+              "cards": progress.cards_of(summary), "versions": summary.get("versions"),
+              "iterations": iteration,
               "training_minutes": round(sum(float(r["seconds"]) for r in rows) / 60.0, 2)}
     hl_start = run_dir / runs.HL_START_FILE
     if hl_start.is_file():  # --hl-start free-space: the clone's seconds are not an iteration's

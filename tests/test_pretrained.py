@@ -120,7 +120,11 @@ def test_a_run_begun_from_another_runs_checkpoint_records_the_whole_chain(tmp_pa
         return tmp_path / name
     first = run("first", 6, 30.0)  # 3 minutes, of which the branch begins at iteration 4
     branch = run("branch", 2, 60.0, init_from=str(first / "checkpoints" / "4"))
+    checkpoints.write_json(branch / progress.SUMMARY_FILE,
+                           {"device": "H100", "devices": ["H200", "H100"]})
     record = ship.training_record(branch, 2, None)
+    assert record["card"] == "H100" and record["cards"] == ["H200", "H100"]
+    assert record["began_from"]["cards"] == []  # its summary.json is not here
     assert record["iterations"] == 2 and record["training_minutes"] == 2.0
     assert record["began_from"]["iterations"] == 4
     assert record["began_from"]["training_minutes"] == 2.0
