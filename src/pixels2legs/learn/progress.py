@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from tqdm import tqdm
 
 from pixels2legs.formatting import rate
-from pixels2legs.learn import hosts
+from pixels2legs.learn import checkpoints, hosts
 from pixels2legs.envs.world import Reason
 
 
@@ -116,7 +116,7 @@ class ProgressLog:
                    "envs_per_iteration": self.envs, "device": device,
                    "devices": earlier if device in earlier else [*earlier, device],
                    "peak_device_bytes": peak_device_bytes(), "versions": library_versions()}
-        (self.run_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
+        checkpoints.write_json(self.run_dir / SUMMARY_FILE, summary)  # a resume reads it back
 
 
 # the physics and the compiler: another release of these can change a run's numbers
