@@ -69,7 +69,8 @@ def chosen(asked: list[str] | None, profile: str, task: str = "goal") -> tuple[l
 
 
 def speed_table(exp: Experiment) -> None:
-    """The benchmark's iteration time for each period, copied into the results."""
+    """The benchmark's control-step time for each period (inference, no training), copied
+    into the results."""
     speed = exp.work / "speed"
     calls = ["--calls", "20"] if exp.args.small else ["--calls", "1000"]
     bench.main(["paper", "--train-iterations", "0", *calls, "--out", str(speed)])
