@@ -25,7 +25,8 @@ SETS: dict[str, dict[str, str | int | bool]] = {
     "loop-graphs-all": {"xla_gpu_enable_command_buffer": f"{_BASE_COMMANDS},WHILE,CONDITIONAL",
                         "xla_gpu_graph_min_graph_size": 1},
     # no autotuning: calls that compiled afresh, autotuning with the warning "Delay kernel timed
-    # out", ran 15% to 17% slower than calls compiled from the cache (docs/benchmarks.md, H100)
+    # out", ran 15% to 17% slower than calls compiled from the cache (docs/benchmarks.md, H100);
+    # on an H200 it changed no iteration time and compiled some 20 s faster
     "no-autotune": {"xla_gpu_autotune_level": 0},
 }
 DEFAULT = "xla"
